@@ -1,0 +1,118 @@
+"""The `tvda` command line: run, list, sizing.
+
+Exit codes: 0 done, 2 bad input (one line on stderr, nothing written),
+3 the simulation diverged, 130 interrupted. Outputs of a stopped run are kept.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from .params import ParameterError
+from .scenario import ScenarioError, find_scenarios, load_scenario
+
+DEFAULT_SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit 2, as for bad scenario input
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="tvda", description="TVDa torque-vectoring drive axle in MuJoCo.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    r = sub.add_parser("run", help="run a scenario headless and write its run directory")
+    r.add_argument("scenario", help="scenario TOML file")
+    r.add_argument("--out", default="runs", help="parent directory of run directories "
+                   "(default: runs)")
+    r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a dotted key with a TOML value, e.g. params.driveline.k=3")
+    r.add_argument("--force", action="store_true", help="overwrite an existing run directory")
+    r.add_argument("--spawn", action="store_true", help="also stream to a new Rerun viewer")
+    r.add_argument("--connect", metavar="URL", default=None,
+                   help="also stream to a running Rerun viewer, e.g. "
+                   "rerun+http://127.0.0.1:9876/proxy")
+    r.add_argument("--no-rrd", action="store_true", help="do not write recording.rrd")
+    r.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
+                   help="show progress (default: when stderr is a terminal)")
+    ls = sub.add_parser("list", help="list the scenarios of a directory")
+    ls.add_argument("directory", nargs="?", default=str(DEFAULT_SCENARIO_DIR))
+    sz = sub.add_parser("sizing", help="motor sizing of section 3 beside Table 2")
+    sz.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a parameter, e.g. params.vehicle.mass_kg=1800")
+    return p
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .sim import RunOptions, run  # MuJoCo is imported only for commands that need it
+
+    scenario = load_scenario(args.scenario, args.set)
+    options = RunOptions(out_dir=Path(args.out), force=args.force, rerun=not args.no_rrd,
+                         spawn=args.spawn, connect_url=args.connect, progress=args.progress)
+    result = run(scenario, options)
+    s = result.summary
+    print(f"{scenario.name}: {result.status} after {s['sim_time_s']:.3f} s simulated in "
+          f"{s['wall_s']:.2f} s ({s['real_time_factor']:.1f}x real time) -> {result.run_dir}")
+    for cp in s["checkpoints"]:
+        print(_format_checkpoint(cp))
+    for w in s["warnings"]:
+        print(f"warning: {w}", file=sys.stderr)
+    if result.status != "ok":
+        print(f"tvda: {s['message']}", file=sys.stderr)
+    return result.exit_code
+
+
+def _format_checkpoint(cp: dict) -> str:
+    keys = [k for k in cp if k != "time_s"]
+    return f"  t = {cp['time_s']:.3f} s: " + ", ".join(f"{k} {cp[k]:.6g}" for k in keys)
+
+
+def _cmd_list(args: argparse.Namespace) -> int:
+    files = find_scenarios(args.directory)
+    if not files:
+        raise ScenarioError(f"{args.directory}: no scenario files (*.toml)")
+    for path in files:
+        try:
+            sc = load_scenario(path)
+            print(f"{path.name:32s} {sc.model:8s} {sc.duration_s:7.2f} s  {sc.description}")
+        except ScenarioError as err:
+            print(f"{path.name:32s} invalid: {err}")
+    return 0
+
+
+def _cmd_sizing(args: argparse.Namespace) -> int:
+    from .params import build_params
+    from .scenario import parse_set
+    from .sizing import format_report, size_motors
+
+    overrides: dict[str, dict] = {}
+    for item in args.set:
+        key, value = parse_set(item)
+        parts = key.split(".")
+        if len(parts) != 3 or parts[0] != "params":
+            raise ScenarioError(f"--set {item!r}: sizing takes params.<group>.<key>=VALUE")
+        overrides.setdefault(parts[1], {})[parts[2]] = value
+    try:
+        params = build_params(overrides)
+    except ParameterError as err:
+        raise ScenarioError(f"--set: params.{err}") from None
+    print(format_report(size_motors(params)))
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the `tvda` console script."""
+    args = _parser().parse_args(argv)
+    handlers = {"run": _cmd_run, "list": _cmd_list, "sizing": _cmd_sizing}
+    try:
+        return handlers[args.command](args)
+    except (ScenarioError, ParameterError) as err:
+        print(f"tvda: error: {err}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

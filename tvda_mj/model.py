@@ -1,0 +1,105 @@
+"""Build MuJoCo models from the MJCF files in mjcf/ and a `Params`.
+
+The XML files hold the structure (bodies, hinges, couplings, actuators,
+sensors) with Table 1 defaults so each loads on its own in the viewer. This
+builder parses them with dm_control.mjcf, writes the scenario's parameters
+into the elements (ratios into the joint equalities and tendon coefficients,
+inertias into the bodies, torque limits into the actuators, the timestep into
+the option and the coupling softness) and compiles the result.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "disable")  # only mjcf is used; never render
+
+import mujoco  # noqa: E402
+from dm_control import mjcf  # noqa: E402
+
+from .params import DrivelineParams, Params  # noqa: E402
+
+MJCF_DIR = Path(__file__).resolve().parent.parent / "mjcf"
+AXLE_XML = MJCF_DIR / "axle.xml"
+RIG_XML = MJCF_DIR / "rig.xml"
+
+COUPLING_TIMECONST_PER_TIMESTEP = 2.0
+"""Coupling solref timeconst in timesteps: the stiffest MuJoCo integrates
+without clamping (it clamps timeconst below 2 x timestep)."""
+
+TRANSVERSE_INERTIA_FRACTION = 0.6
+"""Inertia about the two transverse axes as a fraction of the spin inertia
+(a solid disc has 0.5, a long shaft more); only the spin axis is loaded."""
+
+AXLE_MEMBERS = {
+    "main_motor_rotor": "main_motor_rotor_inertia_kg_m2",
+    "second_axle": "second_axle_inertia_kg_m2",
+    "housing": "housing_inertia_kg_m2",
+    "left_shaft": "left_shaft_inertia_kg_m2",
+    "right_shaft": "right_shaft_inertia_kg_m2",
+    "sun": "sun_inertia_kg_m2",
+    "ring": "ring_inertia_kg_m2",
+}
+"""Axle body name -> DrivelineParams field holding its spin inertia."""
+
+COUPLING_CLASSES = ("axle", "rig")
+
+
+def _spin_inertia(body: mjcf.Element, spin_kg_m2: float) -> None:
+    side = TRANSVERSE_INERTIA_FRACTION * spin_kg_m2
+    body.inertial.diaginertia = [side, spin_kg_m2, side]
+
+
+def apply_driveline(root: mjcf.RootElement, d: DrivelineParams, params: Params) -> None:
+    """Write ratios, inertias and motor torque limits into the axle elements."""
+    root.find("equality", "reducer_stage1").polycoef = [0.0, d.i1, 0.0, 0.0, 0.0]
+    root.find("equality", "reducer_stage2").polycoef = [0.0, d.i2, 0.0, 0.0, 0.0]
+    root.find("equality", "tv_gear_unit").polycoef = [0.0, d.i3, 0.0, 0.0, 0.0]
+    willis = {j.joint.name if hasattr(j.joint, "name") else j.joint: j
+              for j in root.find("tendon", "willis").joint}
+    willis["sun"].coef = 1.0
+    willis["ring"].coef = d.k
+    willis["left_shaft"].coef = -(1.0 + d.k)
+    for body, field_name in AXLE_MEMBERS.items():
+        _spin_inertia(root.find("body", body), getattr(d, field_name))
+    for name, motor in (("main_motor", params.main_motor), ("tv_motor", params.tv_motor)):
+        root.find("actuator", name).ctrlrange = [-motor.peak_torque_Nm, motor.peak_torque_Nm]
+
+
+def apply_timestep(root: mjcf.RootElement, timestep_s: float) -> None:
+    """Set the timestep and scale the couplings' solref timeconst with it."""
+    root.option.timestep = timestep_s
+    for cls in COUPLING_CLASSES:
+        default = root.find("default", cls)
+        if default is not None:
+            default.equality.solref = [COUPLING_TIMECONST_PER_TIMESTEP * timestep_s, 1.0]
+
+
+def build_rig_mjcf(params: Params, timestep_s: float) -> mjcf.RootElement:
+    """The bench of Fig. 5 (shaft_mode 'speed') or Fig. 7 ('held') as MJCF."""
+    root = mjcf.from_path(str(RIG_XML))
+    apply_driveline(root, params.driveline, params)
+    apply_timestep(root, timestep_s)
+    rig = params.rig
+    for side in ("left", "right"):
+        _spin_inertia(root.find("body", f"{side}_load"), rig.load_inertia_kg_m2)
+        dyno = root.find("actuator", f"{side}_dyno")
+        hold = root.find("equality", f"{side}_hold")
+        if rig.shaft_mode == "speed":
+            dyno.kv = rig.dyno_speed_gain_Nm_s_per_rad
+            hold.remove()
+        else:
+            dyno.remove()
+            hold.active = True
+    return root
+
+
+def compile_mjcf(root: mjcf.RootElement) -> mujoco.MjModel:
+    """Compile a dm_control.mjcf tree with plain MuJoCo."""
+    return mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
+
+
+def build_rig(params: Params, timestep_s: float) -> mujoco.MjModel:
+    """Compiled bench model for the given parameters."""
+    return compile_mjcf(build_rig_mjcf(params, timestep_s))

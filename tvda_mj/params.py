@@ -1,0 +1,272 @@
+"""Parameters of the TVDa vehicle and drive axle, with units and sources.
+
+Every value the paper gives carries its table; every value the paper does not
+give (inertias, resistance coefficients, bench set-up) says where it comes from
+and that it is an assumption. Field names carry their unit. Dimensionless
+ratios (i1, i2, i3, k) carry none.
+
+Ranges are plausibility checks: a value outside raises `ParameterError`, which
+names the key, the value and the allowed range.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+
+class ParameterError(ValueError):
+    """A parameter outside its allowed range or of the wrong type."""
+
+    def __init__(self, key: str, value: Any, allowed: str):
+        self.key, self.value, self.allowed = key, value, allowed
+        super().__init__(f"{key} = {value!r}: {allowed}")
+
+
+def param(default: Any, source: str, *, gt: float | None = None, ge: float | None = None,
+          lt: float | None = None, le: float | None = None,
+          choices: tuple[str, ...] | None = None) -> Any:
+    """A dataclass field with its source and allowed range in the metadata."""
+    meta = {"source": source, "gt": gt, "ge": ge, "lt": lt, "le": le, "choices": choices}
+    return field(default=default, metadata=meta)
+
+
+def allowed_text(meta: dict[str, Any]) -> str:
+    """The allowed range of a field as text, e.g. 'must be > 1 and <= 20'."""
+    if meta.get("choices"):
+        return "must be one of " + ", ".join(repr(c) for c in meta["choices"])
+    parts = [f"{op} {meta[key]:g}" for key, op in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<="))
+             if meta.get(key) is not None]
+    return "must be a number " + " and ".join(parts) if parts else "must be a number"
+
+
+def check_fields(obj: Any, group: str) -> None:
+    """Check every field of a parameter dataclass against its metadata."""
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        meta = f.metadata
+        key = f"{group}.{f.name}"
+        if meta.get("choices"):
+            if value not in meta["choices"]:
+                raise ParameterError(key, value, allowed_text(meta))
+            continue
+        if value is None:
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ParameterError(key, value, allowed_text(meta))
+        bad = ((meta.get("gt") is not None and not value > meta["gt"])
+               or (meta.get("ge") is not None and not value >= meta["ge"])
+               or (meta.get("lt") is not None and not value < meta["lt"])
+               or (meta.get("le") is not None and not value <= meta["le"]))
+        if bad:
+            raise ParameterError(key, value, allowed_text(meta))
+
+
+@dataclass(frozen=True, kw_only=True)
+class VehicleParams:
+    """B-class rear-drive electric vehicle of Table 1."""
+
+    mass_kg: float = param(1560.0, "Table 1", ge=200, le=10000)
+    wheelbase_m: float = param(2.68, "Table 1", ge=1.0, le=6.0)
+    track_m: float = param(1.68, "Table 1", ge=0.8, le=3.0)
+    wheel_radius_m: float = param(0.30, "Table 1 (rolling radius)", ge=0.1, le=1.0)
+    yaw_inertia_kg_m2: float = param(1530.0, "Table 1", ge=50, le=50000)
+    cg_height_m: float = param(0.55, "Table 1", gt=0.05, le=2.0)
+    frontal_area_m2: float = param(2.1, "Table 1", ge=0.5, le=10.0)
+    drag_coefficient: float = param(
+        0.30, "assumption: typical B-class saloon (not in the paper)", gt=0.0, le=1.5)
+    rolling_resistance_coefficient: float = param(
+        0.012, "assumption: passenger-car tyre on dry asphalt, Wong, Theory of Ground "
+        "Vehicles, 4th ed., Table 1.1 (not in the paper)", ge=0.0, le=0.1)
+    air_density_kg_m3: float = param(
+        1.2258, "the density implied by the constant 21.15 of eqs. (12)-(15): "
+        "21.15 = 2 * 3.6^2 / 1.2258", gt=0.5, le=2.0)
+    rotating_mass_factor: float = param(
+        1.05, "assumption: delta of eq. (14); 1 + (4 J_wheel + J_rotor (i1 i2)^2)/(m R^2) "
+        "= 1.05 with J_wheel = 1.0 kg m^2 and the rotor inertia below", ge=1.0, le=2.0)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "vehicle")
+
+
+@dataclass(frozen=True, kw_only=True)
+class DrivelineParams:
+    """TVDa gear ratios (Table 1) and member inertias about their spin axes.
+
+    i3 left at None takes the design criterion of eq. (8),
+    i3 = (1 + k)/(k i2) = 5/12 = 0.41667 for Table 1; Table 1 prints the
+    rounded 0.42 (`I3_TABLE1`), which a scenario may set to see the residual
+    the rounding causes (eq. 3 and 7).
+
+    The paper gives no inertias. The values below are assumptions of the
+    right order for a 130 kW / 370 Nm PMSM and a 540 Nm low-speed TV motor,
+    chosen so that the reflected rotor inertia gives the rotating-mass factor
+    1.05 of VehicleParams; they matter only in transients.
+    """
+
+    i1: float = param(3.0, "Table 1 (first reduction ratio)", gt=0.0, le=50.0)
+    i2: float = param(3.0, "Table 1 (second reduction ratio)", gt=0.0, le=50.0)
+    k: float = param(4.0, "Table 1 (ring teeth / sun teeth); a simple planetary has k > 1",
+                     gt=1.0, le=20.0)
+    i3: float | None = param(None, "design criterion eq. (8) unless set; Table 1 prints 0.42",
+                             gt=0.0, le=50.0)
+    main_motor_rotor_inertia_kg_m2: float = param(
+        0.035, "assumption: rotor of a 130 kW PMSM (cf. 0.03-0.05 kg m^2 for 100-150 kW "
+        "automotive PMSMs)", gt=0.0, le=10.0)
+    second_axle_inertia_kg_m2: float = param(
+        0.005, "assumption: intermediate shaft with its two gears", gt=0.0, le=10.0)
+    housing_inertia_kg_m2: float = param(
+        0.06, "assumption: differential housing with final-drive gear and spider gears",
+        gt=0.0, le=10.0)
+    left_shaft_inertia_kg_m2: float = param(
+        0.007, "assumption: half shaft plus planet carrier and planets", gt=0.0, le=10.0)
+    right_shaft_inertia_kg_m2: float = param(
+        0.005, "assumption: half shaft", gt=0.0, le=10.0)
+    sun_inertia_kg_m2: float = param(
+        0.06, "assumption: TV motor rotor (540 Nm hollow-shaft PMSM) with sun gear",
+        gt=0.0, le=10.0)
+    ring_inertia_kg_m2: float = param(
+        0.02, "assumption: ring gear with the TV gear unit's driving gear", gt=0.0, le=10.0)
+
+    def __post_init__(self) -> None:
+        if self.i3 is None and isinstance(self.k, (int, float)) and isinstance(self.i2, (int, float)) \
+                and self.k > 0 and self.i2 > 0:
+            object.__setattr__(self, "i3", i3_design_criterion(self.k, self.i2))
+        check_fields(self, "driveline")
+
+    @property
+    def i3_on_criterion(self) -> bool:
+        """Whether i3 meets eq. (8) to 1e-9 relative."""
+        return abs(self.i3 - i3_design_criterion(self.k, self.i2)) <= 1e-9 * self.i3
+
+
+I3_TABLE1 = 0.42
+"""Table 1's printed i3, the criterion 5/12 rounded to two decimals."""
+
+
+def i3_design_criterion(k: float, i2: float) -> float:
+    """Eq. (8): the TV gear ratio that keeps the total drive torque i1 i2 T_m."""
+    return (1.0 + k) / (k * i2)
+
+
+@dataclass(frozen=True, kw_only=True)
+class MotorParams:
+    """A traction motor's envelope (Table 2)."""
+
+    peak_power_W: float = param(130e3, "Table 2", gt=0.0, le=2e6)
+    rated_power_W: float = param(75e3, "Table 2", gt=0.0, le=2e6)
+    peak_torque_Nm: float = param(370.0, "Table 2", gt=0.0, le=20000.0)
+    peak_speed_rpm: float = param(13000.0, "Table 2", gt=0.0, le=50000.0)
+    rated_speed_rpm: float = param(5000.0, "Table 2", gt=0.0, le=50000.0)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "motor")
+
+    @property
+    def base_speed_rpm(self) -> float:
+        """Corner of the envelope: peak torque up to here, peak power above."""
+        return self.peak_power_W / self.peak_torque_Nm * 30.0 / math.pi
+
+
+def main_motor_table2() -> MotorParams:
+    """Table 2, main drive motor."""
+    return MotorParams()
+
+
+def tv_motor_table2() -> MotorParams:
+    """Table 2, TV motor."""
+    return MotorParams(peak_power_W=30e3, rated_power_W=20e3, peak_torque_Nm=540.0,
+                       peak_speed_rpm=1000.0, rated_speed_rpm=400.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SizingTargets:
+    """Performance targets of section 3 (Table 1) and the turning case of eq. (19)."""
+
+    max_speed_kmh: float = param(150.0, "Table 1 (V_max >= 150 km/h)", gt=0.0, le=500.0)
+    max_grade_percent: float = param(30.0, "Table 1 (alpha_max >= 30 %)", gt=0.0, le=100.0)
+    grade_speed_kmh: float = param(30.0, "section 3.1 (V_i, 'usually 30 km/h')", gt=0.0, le=200.0)
+    accel_time_s: float = param(6.0, "Table 1 (0-100 km/h in 6-8 s; the strict end)",
+                                gt=0.0, le=60.0)
+    accel_speed_kmh: float = param(100.0, "Table 1 (V_m of eq. 14)", gt=0.0, le=400.0)
+    min_turning_radius_m: float = param(
+        5.5, "assumption: typical B-class kerb-to-kerb radius (not in the paper); "
+        "5.57 m reproduces Table 2's 1000 rpm through eq. (19)-(20)", gt=0.5, le=100.0)
+    lateral_adhesion: float = param(
+        1.0, "assumption: dry-road adhesion limiting the speed in the tightest turn",
+        gt=0.0, le=2.0)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "sizing")
+
+
+@dataclass(frozen=True, kw_only=True)
+class RigParams:
+    """The bench of section 2.3 (Fig. 5 and 7); not in the paper's tables."""
+
+    shaft_mode: str = param("speed", "Fig. 5 drives the shafts at set speeds ('speed'); "
+                            "Fig. 7 holds them ('held')", choices=("speed", "held"))
+    dyno_speed_gain_Nm_s_per_rad: float = param(
+        2000.0, "assumption: stiff dynamometer speed loop (torque = gain * speed error)",
+        gt=0.0, le=1e7)
+    load_inertia_kg_m2: float = param(
+        0.2, "assumption: dynamometer rotor", gt=0.0, le=100.0)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "rig")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Params:
+    """All parameter groups, as a scenario's [params.<group>] tables name them."""
+
+    vehicle: VehicleParams = field(default_factory=VehicleParams)
+    driveline: DrivelineParams = field(default_factory=DrivelineParams)
+    main_motor: MotorParams = field(default_factory=main_motor_table2)
+    tv_motor: MotorParams = field(default_factory=tv_motor_table2)
+    sizing: SizingTargets = field(default_factory=SizingTargets)
+    rig: RigParams = field(default_factory=RigParams)
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """Every effective parameter, defaults included (for params.json)."""
+        return dataclasses.asdict(self)
+
+
+def build_params(overrides: dict[str, dict[str, Any]]) -> Params:
+    """Params with the given {group: {field: value}} overrides applied.
+
+    Raises:
+        ParameterError: for an unknown group or field, or a value out of range.
+    """
+    defaults = Params()
+    groups = {}
+    for f in dataclasses.fields(Params):
+        base = getattr(defaults, f.name)
+        given = overrides.get(f.name, {})
+        names = {g.name for g in dataclasses.fields(base)}
+        for key in given:
+            if key not in names:
+                raise ParameterError(f"{f.name}.{key}", given[key],
+                                     "unknown key; known: " + ", ".join(sorted(names)))
+        kwargs = {g.name: getattr(base, g.name) for g in dataclasses.fields(base)}
+        if f.name == "driveline" and "i3" not in given:
+            kwargs["i3"] = None  # re-derive the criterion from the given k and i2
+        kwargs.update(given)
+        groups[f.name] = _construct(type(base), kwargs, f.name)
+    for key in overrides:
+        if key not in groups:
+            raise ParameterError(key, overrides[key],
+                                 "unknown parameter group; known: " + ", ".join(groups))
+    # Motor groups report under their own name.
+    return Params(**groups)
+
+
+def _construct(cls: type, kwargs: dict[str, Any], group: str) -> Any:
+    try:
+        return cls(**kwargs)
+    except ParameterError as err:
+        # Motor classes check under the generic name "motor"; name the real group.
+        key = group + err.key[err.key.index("."):]
+        raise ParameterError(key, err.value, err.allowed) from None

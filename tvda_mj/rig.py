@@ -1,0 +1,155 @@
+"""The bench of section 2.3 as a plant: inputs in, named channels out.
+
+Measurements, as the paper's sensors would take them:
+
+* speeds: MuJoCo `jointvel` sensors on each member (rad/s -> rpm);
+* motor torques: `actuatorfrc` sensors (the command after the envelope clamp);
+* half-shaft torques: the generalized force of the 1:1 coupling equality
+  between shaft and load (`efc_force` of that row), i.e. a torque sensor
+  between shaft and dynamometer; positive when the shaft drives the load
+  forward.
+
+All values of one row belong to the same instant: the state at the start of
+the step in which MuJoCo computed them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from . import theory
+from .model import build_rig
+from .scenario import Scenario
+
+RPM_PER_RAD_S = 30.0 / math.pi
+
+CHANNELS = (
+    "main_motor_speed_rpm", "second_axle_speed_rpm", "housing_speed_rpm", "ring_speed_rpm",
+    "tv_motor_speed_rpm", "left_shaft_speed_rpm", "right_shaft_speed_rpm",
+    "shaft_speed_difference_rpm",
+    "main_motor_torque_Nm", "tv_motor_torque_Nm", "left_shaft_torque_Nm", "right_shaft_torque_Nm",
+    "shaft_torque_sum_Nm", "shaft_torque_difference_Nm",
+    "left_shaft_speed_cmd_rpm", "right_shaft_speed_cmd_rpm",
+    "main_motor_torque_cmd_Nm", "tv_motor_torque_cmd_Nm",
+    "tv_motor_speed_theory_rpm", "left_shaft_torque_theory_Nm", "right_shaft_torque_theory_Nm",
+)
+"""Rig telemetry channels after time_s. *_theory_* are eq. (3) from the
+measured shaft speeds and eq. (7) from the measured motor torques."""
+
+_SPEED_SENSORS = ("main_motor_speed", "second_axle_speed", "housing_speed", "ring_speed",
+                  "tv_motor_speed", "left_shaft_speed", "right_shaft_speed")
+
+
+class RigPlant:
+    """Bench model, its data and the mapping from inputs to channels."""
+
+    channels = CHANNELS
+
+    def __init__(self, scenario: Scenario):
+        self.scenario = scenario
+        self.params = scenario.params
+        self.model = build_rig(scenario.params, scenario.timestep_s)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._speed_adr = np.array([m.sensor(n).adr[0] for n in _SPEED_SENSORS])
+        self._torque_adr = np.array([m.sensor(n).adr[0] for n in ("main_motor_torque",
+                                                                  "tv_motor_torque")])
+        self._act = {n: m.actuator(n).id for n in ("main_motor", "tv_motor")}
+        self.speed_mode = self.params.rig.shaft_mode == "speed"
+        if self.speed_mode:
+            self._act["left_dyno"] = m.actuator("left_dyno").id
+            self._act["right_dyno"] = m.actuator("right_dyno").id
+        self._coupling_eq = np.array([m.equality(n).id for n in ("left_shaft_coupling",
+                                                                  "right_shaft_coupling")])
+        zero = lambda t: 0.0  # noqa: E731 - an absent input is held at zero
+        self._inputs = {name: scenario.inputs.get(name, zero) for name in (
+            "left_shaft_speed_rpm", "right_shaft_speed_rpm", "main_motor_torque_Nm",
+            "tv_motor_torque_Nm")}
+        self._cmd = np.zeros(4)
+
+    def set_inputs(self, t_s: float) -> None:
+        """Write the commands at time t_s into data.ctrl."""
+        cmd = self._cmd
+        for i, name in enumerate(("left_shaft_speed_rpm", "right_shaft_speed_rpm",
+                                  "main_motor_torque_Nm", "tv_motor_torque_Nm")):
+            cmd[i] = self._inputs[name](t_s)
+        ctrl = self.data.ctrl
+        ctrl[self._act["main_motor"]] = cmd[2]
+        ctrl[self._act["tv_motor"]] = cmd[3]
+        if self.speed_mode:
+            ctrl[self._act["left_dyno"]] = cmd[0] / RPM_PER_RAD_S
+            ctrl[self._act["right_dyno"]] = cmd[1] / RPM_PER_RAD_S
+
+    def shaft_torques_Nm(self) -> tuple[float, float]:
+        """Torque each half shaft delivers to its load, from the coupling rows."""
+        d = self.data
+        rows = np.flatnonzero(d.efc_type[: d.ne] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+        out = []
+        for eq_id in self._coupling_eq:
+            row = rows[d.efc_id[rows] == eq_id]
+            # joint1 of the coupling is the load, so the row's Jacobian on the
+            # load is +1 and efc_force is the torque applied to the load.
+            out.append(float(d.efc_force[row[0]]) if row.size else 0.0)
+        return out[0], out[1]
+
+    def read(self, out: np.ndarray) -> None:
+        """Fill `out` (len(CHANNELS)) with the current channel values."""
+        d = self.data
+        speeds = d.sensordata[self._speed_adr] * RPM_PER_RAD_S
+        t_main, t_tv = d.sensordata[self._torque_adr]
+        t_left, t_right = self.shaft_torques_Nm()
+        dl = self.params.driveline
+        n_left, n_right = speeds[5], speeds[6]
+        th_left, th_right = theory.shaft_torques(t_main, t_tv, dl.k, dl.i1, dl.i2, dl.i3)
+        cmd = self._cmd
+        out[:7] = speeds
+        out[7] = n_right - n_left
+        out[8:14] = (t_main, t_tv, t_left, t_right, t_left + t_right, t_left - t_right)
+        out[14:18] = cmd if self.speed_mode else (0.0, 0.0, cmd[2], cmd[3])
+        out[18] = theory.tv_motor_speed_from_shafts(n_left, n_right, dl.k, dl.i1, dl.i2, dl.i3)
+        out[19:21] = (th_left, th_right)
+
+    def checkpoint(self, row: dict[str, float]) -> dict[str, float]:
+        """Headline figures at one instant: measured beside eq. (10) and (11)."""
+        dl = self.params.driveline
+        return {
+            "tv_motor_speed_rpm": row["tv_motor_speed_rpm"],
+            "tv_motor_speed_eq3_rpm": row["tv_motor_speed_theory_rpm"],
+            "tv_motor_speed_eq10_rpm": theory.tv_motor_speed_criterion(
+                row["shaft_speed_difference_rpm"], dl.k),
+            "main_motor_speed_rpm": row["main_motor_speed_rpm"],
+            "shaft_speed_difference_rpm": row["shaft_speed_difference_rpm"],
+            "left_shaft_torque_Nm": row["left_shaft_torque_Nm"],
+            "right_shaft_torque_Nm": row["right_shaft_torque_Nm"],
+            "left_shaft_torque_eq7_Nm": row["left_shaft_torque_theory_Nm"],
+            "right_shaft_torque_eq7_Nm": row["right_shaft_torque_theory_Nm"],
+            "shaft_torque_sum_Nm": row["shaft_torque_sum_Nm"],
+            "shaft_torque_sum_eq11_Nm": dl.i1 * dl.i2 * row["main_motor_torque_Nm"],
+            "shaft_torque_difference_Nm": row["shaft_torque_difference_Nm"],
+            "shaft_torque_difference_eq11_Nm": theory.torque_difference(
+                row["tv_motor_torque_Nm"], dl.k),
+        }
+
+    def warnings(self) -> list[str]:
+        """Static warnings about the set-up (known before the run)."""
+        out = []
+        dl = self.params.driveline
+        if not dl.i3_on_criterion:
+            crit = theory.i3_design_criterion(dl.k, dl.i2)
+            res = 1.0 + dl.k - dl.k * dl.i2 * dl.i3
+            out.append(
+                f"driveline.i3 = {dl.i3:g} is off the design criterion (1+k)/(k i2) = {crit:.5g}: "
+                f"driving straight the TV motor turns at {res:+.4g} x the housing speed, and "
+                f"T_tv changes the total drive torque by {res:+.4g} x T_tv (eq. 3 and 7)")
+        for name, motor in (("main_motor_torque_Nm", self.params.main_motor),
+                            ("tv_motor_torque_Nm", self.params.tv_motor)):
+            table = self.scenario.inputs.get(name)
+            if table is not None and max(-table.min_value, table.max_value) > motor.peak_torque_Nm:
+                group = name.replace("_torque_Nm", "")
+                out.append(f"inputs.{name} reaches {max(-table.min_value, table.max_value):g} N m, "
+                           f"beyond {group}.peak_torque_Nm = {motor.peak_torque_Nm:g}; the "
+                           "actuator clamps the command")
+        return out

@@ -1,0 +1,259 @@
+"""Scenario files: TOML in, a validated `Scenario` out.
+
+Layout of a scenario file::
+
+    [scenario]            name, model, duration_s, timestep_s, log_rate_hz,
+                          description (optional), summary_times_s (optional)
+    [params.<group>]      overrides of tvda_mj.params defaults
+    [inputs]              time tables [[t_s, value], ...] named after what they drive
+
+`--set KEY=VALUE` overrides any dotted key with a TOML value before
+validation (`--set params.driveline.k=3`,
+`--set 'inputs.tv_motor_torque_Nm=[[0,0],[3,20]]'`). A VALUE that is not
+valid TOML is taken as a plain string (`--set scenario.name=my_run`).
+
+Every error is a `ScenarioError` whose one-line message names the file, the
+key, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .params import ParameterError, Params, build_params
+from .timetable import TableError, TimeTable
+
+MODELS = ("rig",)
+"""Model kinds a scenario may name in scenario.model."""
+
+INPUTS: dict[str, dict[str, str]] = {
+    "rig": {
+        "left_shaft_speed_rpm": "dynamometer set speed of the left half shaft (shaft_mode 'speed')",
+        "right_shaft_speed_rpm": "dynamometer set speed of the right half shaft (shaft_mode 'speed')",
+        "main_motor_torque_Nm": "main motor torque command",
+        "tv_motor_torque_Nm": "TV motor torque command",
+    },
+}
+"""Input time tables each model accepts, with what they drive."""
+
+SPEED_INPUTS = ("left_shaft_speed_rpm", "right_shaft_speed_rpm")
+
+_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+_KEY_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
+MAX_TIMESTEP_S = 0.01
+MAX_DURATION_S = 3600.0
+
+
+class ScenarioError(ValueError):
+    """Bad scenario input; str() is the one-line message for the user."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Scenario:
+    """A validated scenario with its effective parameters and inputs."""
+
+    name: str
+    model: str
+    duration_s: float
+    timestep_s: float
+    log_rate_hz: float
+    description: str
+    summary_times_s: tuple[float, ...]
+    params: Params
+    inputs: dict[str, TimeTable]
+    source: str
+    overrides: tuple[str, ...] = field(default=())
+
+    @property
+    def log_every_steps(self) -> int:
+        """Steps between two telemetry rows (log_rate_hz rounded to whole steps)."""
+        return max(1, round(1.0 / (self.log_rate_hz * self.timestep_s)))
+
+    @property
+    def n_steps(self) -> int:
+        """Steps to simulate duration_s."""
+        return round(self.duration_s / self.timestep_s)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Everything the run used, defaults included (for params.json)."""
+        return {
+            "scenario": {
+                "name": self.name, "model": self.model, "duration_s": self.duration_s,
+                "timestep_s": self.timestep_s, "log_rate_hz": self.log_rate_hz,
+                "effective_log_rate_hz": 1.0 / (self.log_every_steps * self.timestep_s),
+                "description": self.description,
+                "summary_times_s": list(self.summary_times_s),
+                "source": self.source, "overrides": list(self.overrides),
+            },
+            "params": self.params.to_dict(),
+            "inputs": {k: v.to_rows() for k, v in self.inputs.items()},
+        }
+
+
+def load_scenario(path: str | Path, overrides: list[str] | tuple[str, ...] = ()) -> Scenario:
+    """Read, override and validate a scenario file.
+
+    Raises:
+        ScenarioError: for a missing or malformed file, a bad --set, or any
+            invalid key or value.
+    """
+    origin = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        raise ScenarioError(f"{origin}: cannot read the scenario file ({err.__class__.__name__}: "
+                            f"{getattr(err, 'strerror', None) or err})") from None
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ScenarioError(f"{origin}: not valid TOML: {err}") from None
+    for item in overrides:
+        key, value = parse_set(item)
+        _set_dotted(raw, key, value, origin)
+    return validate(raw, origin, tuple(overrides))
+
+
+def parse_set(item: str) -> tuple[str, Any]:
+    """Split a --set KEY=VALUE argument; VALUE is TOML, else a plain string.
+
+    Raises:
+        ScenarioError: if there is no '=' or KEY is not a dotted name.
+    """
+    if "=" not in item:
+        raise ScenarioError(f"--set {item!r}: expected KEY=VALUE, e.g. params.driveline.k=3")
+    key, text = item.split("=", 1)
+    key = key.strip()
+    if not _KEY_RE.match(key):
+        raise ScenarioError(f"--set {item!r}: KEY {key!r} must be a dotted name such as "
+                            "params.driveline.k")
+    text = text.strip()
+    try:
+        value = tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = text
+    return key, value
+
+
+def _set_dotted(raw: dict[str, Any], key: str, value: Any, origin: str) -> None:
+    node = raw
+    parts = key.split(".")
+    for i, part in enumerate(parts[:-1]):
+        nxt = node.setdefault(part, {})
+        if not isinstance(nxt, dict):
+            raise ScenarioError(f"{origin}: --set {key}: {'.'.join(parts[:i + 1])} is a value, "
+                                "not a table")
+        node = nxt
+    node[parts[-1]] = value
+
+
+def _number(origin: str, key: str, value: Any, *, le: float, gt: float | None = None,
+            ge: float | None = None) -> float:
+    low_ok = (gt is None or value > gt) and (ge is None or value >= ge) \
+        if isinstance(value, (int, float)) else False
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+            or not low_ok or not value <= le:
+        low = f"> {gt:g}" if gt is not None else f">= {ge:g}"
+        raise ScenarioError(f"{origin}: {key} = {value!r}: must be a number {low} and <= {le:g}")
+    return float(value)
+
+
+def _string(origin: str, key: str, value: Any) -> str:
+    if not isinstance(value, str):
+        raise ScenarioError(f"{origin}: {key} = {value!r}: must be a string")
+    return value
+
+
+def validate(raw: dict[str, Any], origin: str, overrides: tuple[str, ...] = ()) -> Scenario:
+    """Turn a parsed scenario dict into a `Scenario`, checking every key.
+
+    Raises:
+        ScenarioError: naming the first bad key.
+    """
+    for section in raw:
+        if section not in ("scenario", "params", "inputs"):
+            raise ScenarioError(f"{origin}: {section} = {raw[section]!r}: unknown section; "
+                                "allowed: scenario, params, inputs")
+    sc = raw.get("scenario")
+    if not isinstance(sc, dict):
+        raise ScenarioError(f"{origin}: scenario = {sc!r}: a [scenario] table is required")
+    allowed = ("name", "model", "duration_s", "timestep_s", "log_rate_hz", "description",
+               "summary_times_s")
+    for key in sc:
+        if key not in allowed:
+            raise ScenarioError(f"{origin}: scenario.{key} = {sc[key]!r}: unknown key; "
+                                f"allowed: {', '.join(allowed)}")
+    for key in ("name", "model", "duration_s", "timestep_s", "log_rate_hz"):
+        if key not in sc:
+            raise ScenarioError(f"{origin}: scenario.{key}: missing; required: name, model, "
+                                "duration_s, timestep_s, log_rate_hz")
+    name = _string(origin, "scenario.name", sc["name"])
+    if not _NAME_RE.match(name):
+        raise ScenarioError(f"{origin}: scenario.name = {name!r}: must be letters, digits, "
+                            "'_', '-' or '.', not starting with '.' or '-' (it names the run "
+                            "directory)")
+    model = _string(origin, "scenario.model", sc["model"])
+    if model not in MODELS:
+        raise ScenarioError(f"{origin}: scenario.model = {model!r}: must be one of "
+                            + ", ".join(repr(m) for m in MODELS))
+    duration = _number(origin, "scenario.duration_s", sc["duration_s"], gt=0.0, le=MAX_DURATION_S)
+    timestep = _number(origin, "scenario.timestep_s", sc["timestep_s"], gt=0.0, le=MAX_TIMESTEP_S)
+    if duration < timestep:
+        raise ScenarioError(f"{origin}: scenario.duration_s = {duration!r}: must be at least "
+                            f"one timestep ({timestep:g} s)")
+    log_rate = _number(origin, "scenario.log_rate_hz", sc["log_rate_hz"], gt=0.0,
+                       le=1.0 / timestep * (1 + 1e-9))
+    description = _string(origin, "scenario.description", sc.get("description", ""))
+    summary_times = sc.get("summary_times_s", [duration])
+    if not isinstance(summary_times, list) or not summary_times:
+        raise ScenarioError(f"{origin}: scenario.summary_times_s = {summary_times!r}: must be a "
+                            "non-empty list of times in [0, duration_s]")
+    summary_times = [_number(origin, "scenario.summary_times_s", t, ge=0.0, le=duration)
+                     for t in summary_times]
+
+    params_raw = raw.get("params", {})
+    if not isinstance(params_raw, dict) or not all(isinstance(v, dict) for v in params_raw.values()):
+        raise ScenarioError(f"{origin}: params = {params_raw!r}: must hold tables "
+                            "[params.<group>] of key = value")
+    try:
+        params = build_params(params_raw)
+    except ParameterError as err:
+        raise ScenarioError(f"{origin}: params.{err}") from None
+
+    inputs_raw = raw.get("inputs", {})
+    if not isinstance(inputs_raw, dict):
+        raise ScenarioError(f"{origin}: inputs = {inputs_raw!r}: must be a table of time tables")
+    known = INPUTS[model]
+    inputs: dict[str, TimeTable] = {}
+    for key, rows in inputs_raw.items():
+        if key not in known:
+            raise ScenarioError(f"{origin}: inputs.{key} = {rows!r}: unknown input for model "
+                                f"{model!r}; allowed: {', '.join(known)}")
+        try:
+            inputs[key] = TimeTable.from_rows(rows)
+        except TableError as err:
+            raise ScenarioError(f"{origin}: inputs.{key} = {_short(rows)}: {err}") from None
+    if model == "rig" and params.rig.shaft_mode == "held":
+        for key in SPEED_INPUTS:
+            if key in inputs:
+                raise ScenarioError(f"{origin}: inputs.{key} = {_short(inputs_raw[key])}: not "
+                                    "allowed with params.rig.shaft_mode = 'held' (the shafts are "
+                                    "locked); use shaft_mode = 'speed'")
+    return Scenario(name=name, model=model, duration_s=duration, timestep_s=timestep,
+                    log_rate_hz=log_rate, description=description,
+                    summary_times_s=tuple(float(t) for t in summary_times), params=params,
+                    inputs=inputs, source=origin, overrides=overrides)
+
+
+def _short(value: Any, limit: int = 60) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def find_scenarios(directory: str | Path) -> list[Path]:
+    """The scenario files of a directory, sorted by name."""
+    return sorted(Path(directory).glob("*.toml"))

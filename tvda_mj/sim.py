@@ -1,0 +1,187 @@
+"""The simulation loop: scenario -> plant -> steps -> telemetry sinks.
+
+One run: build the plant, then for every step set the inputs at time t,
+advance with mj_step, and hand every log_every_steps-th row to the sinks.
+A MuJoCo warning or a non-finite state stops the run as 'diverged'; Ctrl-C or
+SIGTERM stops it as 'interrupted'. Either way everything logged so far is
+flushed and summary.json says what happened.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from .progress import Progress
+from .rig import RigPlant
+from .scenario import Scenario, ScenarioError
+from .telemetry import CsvSink, RerunSink
+
+PLANTS = {"rig": RigPlant}
+"""scenario.model -> plant class."""
+
+EXIT_OK, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 2, 3, 130
+
+
+class _Stop(Exception):
+    """Raised by the SIGTERM handler to end the loop like Ctrl-C."""
+
+
+@dataclass
+class RunOptions:
+    """Where and how a run writes its outputs."""
+
+    out_dir: Path = Path("runs")
+    force: bool = False
+    rerun: bool = True
+    spawn: bool = False
+    connect_url: str | None = None
+    progress: bool | None = None  # None: when stderr is a terminal
+
+
+@dataclass
+class RunResult:
+    """What a run produced."""
+
+    status: str
+    exit_code: int
+    run_dir: Path
+    summary: dict[str, Any] = field(default_factory=dict)
+
+
+def prepare_run_dir(scenario: Scenario, options: RunOptions) -> Path:
+    """The run directory, created empty.
+
+    Raises:
+        ScenarioError: if it exists with results and --force was not given.
+    """
+    run_dir = Path(options.out_dir) / scenario.name
+    if run_dir.exists() and any(run_dir.iterdir()):
+        if not options.force:
+            raise ScenarioError(f"{run_dir}: a run directory with results exists; pass --force "
+                                "to overwrite it or --out DIR to write elsewhere")
+        shutil.rmtree(run_dir)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    return run_dir
+
+
+def write_json_atomic(path: Path, obj: Any) -> None:
+    """Write JSON to a temporary file, then rename it into place."""
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(obj, indent=2, sort_keys=False) + "\n", encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def _warning_text(data: mujoco.MjData) -> str | None:
+    counts = data.warning.number
+    if not counts.any():
+        return None
+    names = [mujoco.mjtWarning(i).name for i in np.flatnonzero(counts)]
+    return "MuJoCo warning " + ", ".join(names)
+
+
+def run(scenario: Scenario, options: RunOptions) -> RunResult:
+    """Simulate a scenario and write telemetry.csv, summary.json, params.json, recording.rrd.
+
+    Raises:
+        ScenarioError: for an existing run directory without --force.
+    """
+    plant = PLANTS[scenario.model](scenario)
+    run_dir = prepare_run_dir(scenario, options)
+    write_json_atomic(run_dir / "params.json", scenario.to_dict())
+    columns = ("time_s",) + tuple(plant.channels)
+    sinks: list[Any] = [CsvSink(run_dir / "telemetry.csv", columns)]
+    if options.rerun or options.spawn or options.connect_url:
+        sinks.append(RerunSink(run_dir / "recording.rrd" if options.rerun else None, columns,
+                               recording_name=scenario.name, spawn=options.spawn,
+                               connect_url=options.connect_url))
+    model, data = plant.model, plant.data
+    dt, n_steps, every = scenario.timestep_s, scenario.n_steps, scenario.log_every_steps
+    checkpoint_steps = {min(n_steps, round(t / dt)): t for t in scenario.summary_times_s}
+    checkpoints: list[dict[str, Any]] = []
+    row = np.zeros(len(columns))
+    lo = np.full(len(columns), np.inf)
+    hi = np.full(len(columns), -np.inf)
+    status, message = "ok", ""
+    progress = Progress(scenario.name, scenario.duration_s, enabled=options.progress)
+
+    def emit(step: int) -> None:
+        log = step % every == 0 or step == n_steps
+        if not log and step not in checkpoint_steps:
+            return
+        row[0] = step * dt
+        plant.read(row[1:])
+        if step in checkpoint_steps:
+            values = dict(zip(columns, row.tolist()))
+            checkpoints.append({"time_s": row[0], **plant.checkpoint(values)})
+        if log:
+            np.minimum(lo, row, out=lo)
+            np.maximum(hi, row, out=hi)
+            for sink in sinks:
+                sink.write(row)
+
+    previous = signal.signal(signal.SIGTERM, _raise_stop) \
+        if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL else None
+    wall0 = time.perf_counter()
+    step = 0
+    try:
+        for step in range(n_steps + 1):
+            data.time = step * dt  # exact multiples: no drift from repeated addition
+            plant.set_inputs(data.time)
+            if step < n_steps:
+                mujoco.mj_step(model, data)
+            else:
+                mujoco.mj_forward(model, data)  # sensors and forces of the final state
+            problem = _warning_text(data)
+            if problem is None and not np.isfinite(data.qvel).all():
+                problem = "non-finite joint velocity"
+            if problem is not None:
+                status, message = "diverged", f"diverged at t = {step * dt:.6g} s: {problem}"
+                break
+            emit(step)
+            if step % 500 == 0:
+                progress.update(step * dt)
+    except (KeyboardInterrupt, _Stop):
+        status, message = "interrupted", f"interrupted at t = {step * dt:.6g} s"
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+        progress.done()
+        for sink in sinks:
+            sink.close()
+    wall = time.perf_counter() - wall0
+    sim_time = step * dt
+    summary = {
+        "status": status,
+        "message": message,
+        "scenario": scenario.name,
+        "model": scenario.model,
+        "source": scenario.source,
+        "overrides": list(scenario.overrides),
+        "warnings": plant.warnings(),
+        "sim_time_s": sim_time,
+        "steps": step,
+        "timestep_s": dt,
+        "wall_s": wall,
+        "real_time_factor": sim_time / wall if wall > 0 else None,
+        "checkpoints": checkpoints,
+        "final": dict(zip(columns, row.tolist())),
+        "channel_min": {c: float(v) for c, v in zip(columns, lo)},
+        "channel_max": {c: float(v) for c, v in zip(columns, hi)},
+    }
+    write_json_atomic(run_dir / "summary.json", summary)
+    code = {"ok": EXIT_OK, "diverged": EXIT_DIVERGED, "interrupted": EXIT_INTERRUPTED}[status]
+    return RunResult(status=status, exit_code=code, run_dir=run_dir, summary=summary)
+
+
+def _raise_stop(signum: int, frame: Any) -> None:
+    raise _Stop()

@@ -1,0 +1,87 @@
+"""Telemetry sinks: CSV file and Rerun recording. Sinks only observe.
+
+Both take rows of floats whose first column is time_s and write them as they
+come, so a run that stops early keeps everything logged so far. Rerun gets
+every channel as a scalar entity `telemetry/<channel>` on the `sim_time`
+timeline (simulation seconds), sent in columns every `chunk_rows` rows.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+TIMELINE = "sim_time"
+ENTITY_ROOT = "telemetry"
+
+
+class CsvSink:
+    """telemetry.csv: a header line, then one row per logged instant.
+
+    Floats are written with repr(), the shortest text that reads back to the
+    same double, so equal runs give byte-identical files.
+    """
+
+    def __init__(self, path: Path, columns: Sequence[str]):
+        self.path = path
+        self._file: io.TextIOWrapper = open(path, "w", encoding="utf-8", newline="\n")
+        self._file.write(",".join(columns) + "\n")
+
+    def write(self, row: np.ndarray) -> None:
+        """Append one row."""
+        self._file.write(",".join(map(repr, row.tolist())) + "\n")
+
+    def close(self) -> None:
+        """Flush and close."""
+        if not self._file.closed:
+            self._file.close()
+
+
+class RerunSink:
+    """recording.rrd (and optionally a live viewer) via a Rerun RecordingStream."""
+
+    def __init__(self, path: Path | None, columns: Sequence[str], *, recording_name: str,
+                 spawn: bool = False, connect_url: str | None = None, chunk_rows: int = 1000):
+        import rerun as rr  # imported here: the CSV-only path needs no viewer stack
+
+        self._rr = rr
+        self.columns = list(columns)
+        self.rec = rr.RecordingStream(application_id="tvda_mj", recording_id=recording_name)
+        sinks = []
+        if path is not None:
+            sinks.append(rr.FileSink(str(path)))
+        if spawn:
+            rr.spawn(connect=False, recording=self.rec)
+            sinks.append(rr.GrpcSink())
+        if connect_url is not None:
+            sinks.append(rr.GrpcSink(connect_url))
+        self.rec.set_sinks(*sinks)
+        self._chunk_rows = chunk_rows
+        self._rows: list[np.ndarray] = []
+
+    def write(self, row: np.ndarray) -> None:
+        """Buffer one row; send a column chunk when the buffer is full."""
+        self._rows.append(row.copy())
+        if len(self._rows) >= self._chunk_rows:
+            self.flush()
+
+    def flush(self) -> None:
+        """Send the buffered rows as one column chunk per channel."""
+        if not self._rows:
+            return
+        rr = self._rr
+        block = np.vstack(self._rows)
+        self._rows.clear()
+        times = rr.TimeColumn(TIMELINE, duration=block[:, 0])
+        for j, name in enumerate(self.columns[1:], start=1):
+            rr.send_columns(f"{ENTITY_ROOT}/{name}", indexes=[times],
+                            columns=rr.Scalars.columns(scalars=block[:, j]), recording=self.rec)
+
+    def close(self) -> None:
+        """Send what is left and flush the recording to its sinks."""
+        self.flush()
+        self.rec.flush()
+        self.rec.disconnect()
