@@ -71,7 +71,7 @@ def test_eq12_power_for_max_speed_as_printed(paper_params):
 
 def test_eq12_equals_road_load_power_in_si():
     v = 150 / 3.6  # m/s
-    force_N = 1560 * 9.81 * 0.012 + 0.5 * 1.2258 * 0.30 * 2.1 * v ** 2
+    force_N = 1560 * 9.81 * 0.012 + 0.5 * PAPER_RHO * 0.30 * 2.1 * v ** 2
     got = sizing.power_for_max_speed_kW(VehicleParams(), 150.0)
     assert got == pytest.approx(force_N * v / 1000, rel=REL)
 
@@ -108,7 +108,7 @@ def test_eq14_is_mean_power_of_the_sqrt_speed_profile_in_si():
     u, w = 0.5 * (x + 1), 0.5 * w
     dt_du = 2 * tm * u
     rolling_J = np.sum(w * 1560 * 9.81 * 0.012 * vm * u * dt_du)
-    aero_J = np.sum(w * 0.5 * 1.2258 * 0.30 * 2.1 * (vm * u) ** 3 * dt_du)
+    aero_J = np.sum(w * 0.5 * PAPER_RHO * 0.30 * 2.1 * (vm * u) ** 3 * dt_du)
     kinetic_J = 0.5 * 1.05 * 1560 * vm ** 2
     expected_kW = (kinetic_J + rolling_J + aero_J) / tm / 1000
     got = sizing.power_for_acceleration_kW(VehicleParams(), tm, 100.0)

@@ -81,11 +81,12 @@ class VehicleParams:
         0.012, "assumption: passenger-car tyre on dry asphalt, Wong, Theory of Ground "
         "Vehicles, 4th ed., Table 1.1 (not in the paper)", ge=0.0, le=0.1)
     air_density_kg_m3: float = param(
-        1.2258, "the density implied by the constant 21.15 of eqs. (12)-(15): "
-        "21.15 = 2 * 3.6^2 / 1.2258", gt=0.5, le=2.0)
+        2.0 * 3.6**2 / 21.15, "the density implied by the constant 21.15 of eqs. (12)-(15): "
+        "21.15 = 2 * 3.6^2 / rho, rho = 1.2255 kg/m^3", gt=0.5, le=2.0)
     rotating_mass_factor: float = param(
-        1.05, "assumption: delta of eq. (14); 1 + (4 J_wheel + J_rotor (i1 i2)^2)/(m R^2) "
-        "= 1.05 with J_wheel = 1.0 kg m^2 and the rotor inertia below", ge=1.0, le=2.0)
+        1.05, "assumption: delta of eq. (14), rounded; 1 + (4 J_wheel + J_rotor (i1 i2)^2)/(m R^2) "
+        "= 1.049 with J_wheel = 1.0 kg m^2 and the rotor inertia of DrivelineParams",
+        ge=1.0, le=2.0)
 
     def __post_init__(self) -> None:
         check_fields(self, "vehicle")
@@ -192,8 +193,10 @@ class SizingTargets:
                                 gt=0.0, le=60.0)
     accel_speed_kmh: float = param(100.0, "Table 1 (V_m of eq. 14)", gt=0.0, le=400.0)
     min_turning_radius_m: float = param(
-        5.5, "assumption: typical B-class kerb-to-kerb radius (not in the paper); "
-        "5.57 m reproduces Table 2's 1000 rpm through eq. (19)-(20)", gt=0.5, le=100.0)
+        5.5, "assumption (not in the paper): R_min of eq. (19), the radius of the path of the "
+        "rear-axle centre; 5.57 m reproduces Table 2's 1000 rpm through eq. (19)-(20). A "
+        "B-class kerb-to-kerb radius of 5.5 m would put the rear-axle centre on ~4 m, "
+        "raising the requirement", gt=0.5, le=100.0)
     lateral_adhesion: float = param(
         1.0, "assumption: dry-road adhesion limiting the speed in the tightest turn",
         gt=0.0, le=2.0)

@@ -1,0 +1,33 @@
+"""Every MJCF file loads on its own, compiles and steps without a MuJoCo warning."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from tvda_mj.model import MJCF_DIR
+
+FILES = sorted(MJCF_DIR.glob("*.xml"))
+
+
+def test_there_are_mjcf_files():
+    """The axle and the bench exist as files of their own."""
+    names = {p.name for p in FILES}
+    assert {"axle.xml", "rig.xml"} <= names
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
+def test_file_compiles_and_steps_without_warning(path: Path):
+    """Loaded as the viewer would (plain MuJoCo), 2 s with both motors driving stay warning-free."""
+    model = mujoco.MjModel.from_xml_path(str(path))
+    data = mujoco.MjData(model)
+    for name, torque in (("main_motor", 50.0), ("tv_motor", 5.0)):
+        data.ctrl[model.actuator(name).id] = torque
+    for _ in range(round(2.0 / model.opt.timestep)):
+        mujoco.mj_step(model, data)
+    assert not data.warning.number.any(), [mujoco.mjtWarning(i).name
+                                           for i in np.flatnonzero(data.warning.number)]
+    assert np.isfinite(data.qvel).all()
