@@ -10,10 +10,17 @@
     speed  Fig. 5: the dynamometers hold commanded speeds (velocity servos).
     held   Fig. 7: the loads are locked (left_hold, right_hold active).
   This file is the "speed" set-up; both hold equalities start inactive.
-  Loads on its own: python -m mujoco.viewer mjcf/rig.xml
+  The axle is attached from axle.xml (MuJoCo's <attach>); tvda_mj.model does
+  the same attachment with dm_control.mjcf. Loads on its own:
+  python -m mujoco.viewer mjcf/rig.xml
 -->
 <mujoco model="tvda_rig">
-  <include file="axle.xml"/>
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="0.001" integrator="implicitfast" solver="Newton" iterations="100" tolerance="1e-12"/>
+
+  <asset>
+    <model name="axle" file="axle.xml"/>
+  </asset>
 
   <default>
     <default class="rig">
@@ -27,6 +34,10 @@
     <light name="top" pos="0 0 2" dir="0 0 -1"/>
     <body name="bench" childclass="rig">
       <geom name="bench_plate" type="box" size="0.40 1.00 0.02" pos="0 0 -0.25" rgba="0.3 0.3 0.3 1"/>
+      <!-- The axle case bolted to the bench; the axle's names get the prefix "axle/". -->
+      <body name="axle_mount">
+        <attach model="axle" body="axle_case" prefix="axle/"/>
+      </body>
       <body name="left_load" pos="0 0.80 0">
         <joint name="left_load"/>
         <inertial pos="0 0 0" mass="40" diaginertia="0.12 0.2 0.12"/>
@@ -41,8 +52,8 @@
   </worldbody>
 
   <equality>
-    <joint name="left_shaft_coupling" class="rig" joint1="left_load" joint2="left_shaft" polycoef="0 1 0 0 0"/>
-    <joint name="right_shaft_coupling" class="rig" joint1="right_load" joint2="right_shaft" polycoef="0 1 0 0 0"/>
+    <joint name="left_shaft_coupling" class="rig" joint1="left_load" joint2="axle/left_shaft" polycoef="0 1 0 0 0"/>
+    <joint name="right_shaft_coupling" class="rig" joint1="right_load" joint2="axle/right_shaft" polycoef="0 1 0 0 0"/>
     <joint name="left_hold" class="rig" joint1="left_load" polycoef="0 0 0 0 0" active="false"/>
     <joint name="right_hold" class="rig" joint1="right_load" polycoef="0 0 0 0 0" active="false"/>
   </equality>

@@ -25,7 +25,8 @@ def test_file_compiles_and_steps_without_warning(path: Path):
     model = mujoco.MjModel.from_xml_path(str(path))
     data = mujoco.MjData(model)
     for name, torque in (("main_motor", 50.0), ("tv_motor", 5.0)):
-        data.ctrl[model.actuator(name).id] = torque
+        prefixed = name if path.name == "axle.xml" else "axle/" + name
+        data.ctrl[model.actuator(prefixed).id] = torque
     for _ in range(round(2.0 / model.opt.timestep)):
         mujoco.mj_step(model, data)
     assert not data.warning.number.any(), [mujoco.mjtWarning(i).name

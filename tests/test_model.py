@@ -24,21 +24,22 @@ def eq_ratio(model: mujoco.MjModel, name: str) -> float:
 def test_k_sets_the_willis_tendon():
     """k = 3 puts 3 on the ring and -4 on the carrier (left shaft) in the Willis tendon."""
     model = build_rig(build_params({"driveline": {"k": 3.0}}), 0.001)
-    assert tendon_coefs(model, "willis") == {"sun": 1.0, "ring": 3.0, "left_shaft": -4.0}
+    assert tendon_coefs(model, "axle/willis") == {"axle/sun": 1.0, "axle/ring": 3.0,
+                                                  "axle/left_shaft": -4.0}
 
 
 def test_ratios_set_the_joint_equalities():
     """i1, i2 and i3 become the polycoef ratios of the three gear meshes."""
     model = build_rig(build_params({"driveline": {"i1": 2.5, "i2": 3.5, "i3": 0.5}}), 0.001)
-    assert eq_ratio(model, "reducer_stage1") == 2.5
-    assert eq_ratio(model, "reducer_stage2") == 3.5
-    assert eq_ratio(model, "tv_gear_unit") == 0.5
+    assert eq_ratio(model, "axle/reducer_stage1") == 2.5
+    assert eq_ratio(model, "axle/reducer_stage2") == 3.5
+    assert eq_ratio(model, "axle/tv_gear_unit") == 0.5
 
 
 def test_i3_defaults_to_the_design_criterion_of_the_given_k_and_i2():
     """Without i3, the builder uses (1+k)/(k i2) of the scenario's own k and i2."""
     model = build_rig(build_params({"driveline": {"k": 6.0, "i2": 2.0}}), 0.001)
-    assert eq_ratio(model, "tv_gear_unit") == pytest.approx(7.0 / 12.0, rel=1e-15)
+    assert eq_ratio(model, "axle/tv_gear_unit") == pytest.approx(7.0 / 12.0, rel=1e-15)
 
 
 @pytest.mark.parametrize("body,field", [("main_motor_rotor", "main_motor_rotor_inertia_kg_m2"),
@@ -47,14 +48,14 @@ def test_i3_defaults_to_the_design_criterion_of_the_given_k_and_i2():
 def test_inertias_set_the_spin_inertia(body, field):
     """A member's inertia from the scenario is its inertia about the hinge (y) axis."""
     model = build_rig(build_params({"driveline": {field: 0.123}}), 0.001)
-    assert model.body(body).inertia[1] == pytest.approx(0.123, rel=1e-12)
+    assert model.body("axle/" + body).inertia[1] == pytest.approx(0.123, rel=1e-12)
 
 
 def test_motor_peak_torque_sets_the_actuator_range():
     """The actuators clamp commands at Table 2's peak torques (or the scenario's)."""
     model = build_rig(build_params({"tv_motor": {"peak_torque_Nm": 666.0}}), 0.001)
-    assert np.allclose(model.actuator("main_motor").ctrlrange, [-370.0, 370.0])
-    assert np.allclose(model.actuator("tv_motor").ctrlrange, [-666.0, 666.0])
+    assert np.allclose(model.actuator("axle/main_motor").ctrlrange, [-370.0, 370.0])
+    assert np.allclose(model.actuator("axle/tv_motor").ctrlrange, [-666.0, 666.0])
 
 
 def test_coupling_softness_scales_with_the_timestep():
@@ -68,6 +69,6 @@ def test_held_mode_locks_the_loads_and_drops_the_dynamometers():
     """shaft_mode 'held': the hold equalities are active and no dyno actuator remains."""
     model = build_rig(build_params({"rig": {"shaft_mode": "held"}}), 0.001)
     names = {model.actuator(i).name for i in range(model.nu)}
-    assert names == {"main_motor", "tv_motor"}
+    assert names == {"axle/main_motor", "axle/tv_motor"}
     assert model.eq_active0[model.equality("left_hold").id]
     assert model.eq_active0[model.equality("right_hold").id]

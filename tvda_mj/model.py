@@ -6,11 +6,18 @@ builder parses them with dm_control.mjcf, writes the scenario's parameters
 into the elements (ratios into the joint equalities and tendon coefficients,
 inertias into the bodies, torque limits into the actuators, the timestep into
 the option and the coupling softness) and compiles the result.
+
+A file that uses the axle (rig.xml, vehicle.xml) attaches axle.xml with
+MuJoCo's own `<asset><model/></asset>` + `<attach model= body= prefix=/>`,
+so it loads as it is in the viewer. dm_control.mjcf does not know those two
+elements; `load_mjcf` replaces each `<attach>` by a site and attaches the
+parsed child there with dm_control, under the same name prefix ("axle/").
 """
 
 from __future__ import annotations
 
 import os
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "disable")  # only mjcf is used; never render
@@ -43,7 +50,54 @@ AXLE_MEMBERS = {
 }
 """Axle body name -> DrivelineParams field holding its spin inertia."""
 
-COUPLING_CLASSES = ("axle", "rig")
+AXLE_PREFIX = "axle/"
+"""Name prefix of the axle's elements wherever it is attached."""
+
+
+def load_mjcf(path: Path) -> tuple[mjcf.RootElement, dict[str, mjcf.RootElement]]:
+    """Parse an MJCF file with dm_control.mjcf, resolving MuJoCo `<attach>` elements.
+
+    Returns:
+        The root element, and the attached child roots by prefix (e.g. "axle/"),
+        which stay live: parameters written into a child reach the compiled model.
+    """
+    path = Path(path)
+    xml_root = ET.parse(path).getroot()
+    files = {}
+    for asset in xml_root.findall("asset"):
+        for model in asset.findall("model"):
+            files[model.get("name")] = model.get("file")
+            asset.remove(model)
+        if len(asset) == 0:
+            xml_root.remove(asset)
+    attachments = []
+    for parent in list(xml_root.iter()):
+        for i, attach in enumerate(list(parent)):
+            if attach.tag != "attach":
+                continue
+            site = f"{attach.get('prefix')}attachment_site".replace("/", "_")
+            parent.remove(attach)
+            parent.insert(i, ET.Element("site", {"name": site}))
+            attachments.append((site, attach.get("model"), attach.get("body"), attach.get("prefix")))
+    root = mjcf.from_xml_string(ET.tostring(xml_root, encoding="unicode"),
+                                model_dir=str(path.parent), resolve_references=False)
+    children = {}
+    for site, model_name, body, prefix in attachments:
+        child, _ = load_mjcf(path.parent / files[model_name])
+        tops = [b.name for b in child.worldbody.body]
+        if tops != [body]:
+            raise ValueError(f"{path}: <attach body={body!r}> needs {files[model_name]} to hold "
+                             f"exactly that body in its worldbody, found {tops}")
+        child.model = prefix.rstrip("/")
+        root.find("site", site).attach(child)
+        children[prefix] = child
+    root.resolve_references()
+    return root, children
+
+
+def _coupling_defaults(root: mjcf.RootElement) -> list[mjcf.Element]:
+    return [d for d in root.find_all("default") if d.equality is not None
+            and d.equality.solref is not None]
 
 
 def _spin_inertia(body: mjcf.Element, spin_kg_m2: float) -> None:
@@ -67,20 +121,20 @@ def apply_driveline(root: mjcf.RootElement, d: DrivelineParams, params: Params) 
         root.find("actuator", name).ctrlrange = [-motor.peak_torque_Nm, motor.peak_torque_Nm]
 
 
-def apply_timestep(root: mjcf.RootElement, timestep_s: float) -> None:
-    """Set the timestep and scale the couplings' solref timeconst with it."""
-    root.option.timestep = timestep_s
-    for cls in COUPLING_CLASSES:
-        default = root.find("default", cls)
-        if default is not None:
+def apply_timestep(roots: list[mjcf.RootElement], timestep_s: float) -> None:
+    """Set the timestep and scale every coupling class's solref timeconst with it."""
+    roots[0].option.timestep = timestep_s
+    for root in roots:
+        for default in _coupling_defaults(root):
             default.equality.solref = [COUPLING_TIMECONST_PER_TIMESTEP * timestep_s, 1.0]
 
 
 def build_rig_mjcf(params: Params, timestep_s: float) -> mjcf.RootElement:
     """The bench of Fig. 5 (shaft_mode 'speed') or Fig. 7 ('held') as MJCF."""
-    root = mjcf.from_path(str(RIG_XML))
-    apply_driveline(root, params.driveline, params)
-    apply_timestep(root, timestep_s)
+    root, children = load_mjcf(RIG_XML)
+    axle = children[AXLE_PREFIX]
+    apply_driveline(axle, params.driveline, params)
+    apply_timestep([root, axle], timestep_s)
     rig = params.rig
     for side in ("left", "right"):
         _spin_inertia(root.find("body", f"{side}_load"), rig.load_inertia_kg_m2)

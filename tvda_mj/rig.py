@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 
 from . import theory
+from .model import AXLE_PREFIX as AX
 from .model import build_rig
 from .scenario import Scenario
 
@@ -54,10 +55,10 @@ class RigPlant:
         self.model = build_rig(scenario.params, scenario.timestep_s)
         self.data = mujoco.MjData(self.model)
         m = self.model
-        self._speed_adr = np.array([m.sensor(n).adr[0] for n in _SPEED_SENSORS])
-        self._torque_adr = np.array([m.sensor(n).adr[0] for n in ("main_motor_torque",
-                                                                  "tv_motor_torque")])
-        self._act = {n: m.actuator(n).id for n in ("main_motor", "tv_motor")}
+        self._speed_adr = np.array([m.sensor(AX + n).adr[0] for n in _SPEED_SENSORS])
+        self._torque_adr = np.array([m.sensor(AX + n).adr[0] for n in ("main_motor_torque",
+                                                                       "tv_motor_torque")])
+        self._act = {n: m.actuator(AX + n).id for n in ("main_motor", "tv_motor")}
         self.speed_mode = self.params.rig.shaft_mode == "speed"
         if self.speed_mode:
             self._act["left_dyno"] = m.actuator("left_dyno").id
