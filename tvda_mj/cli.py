@@ -66,8 +66,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _format_checkpoint(cp: dict) -> str:
-    keys = [k for k in cp if k != "time_s"]
-    return f"  t = {cp['time_s']:.3f} s: " + ", ".join(f"{k} {cp[k]:.6g}" for k in keys)
+    lines = [f"  at t = {cp['time_s']:.3f} s"]
+    lines += [f"    {k:34s} {v:14.4f}" for k, v in cp.items() if k != "time_s"]
+    return "\n".join(lines)
 
 
 def _cmd_list(args: argparse.Namespace) -> int:
