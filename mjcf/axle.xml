@@ -23,7 +23,7 @@
 -->
 <mujoco model="tvda_axle">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.001" integrator="implicitfast" solver="Newton" iterations="100" tolerance="1e-12"/>
+  <option timestep="0.001" integrator="implicitfast" solver="Newton" iterations="100" tolerance="1e-10"/>
 
   <default>
     <default class="axle">

@@ -16,7 +16,7 @@
 -->
 <mujoco model="tvda_rig">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.001" integrator="implicitfast" solver="Newton" iterations="100" tolerance="1e-12"/>
+  <option timestep="0.001" integrator="implicitfast" solver="Newton" iterations="100" tolerance="1e-10"/>
 
   <asset>
     <model name="axle" file="axle.xml"/>

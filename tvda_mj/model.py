@@ -30,6 +30,8 @@ from .params import DrivelineParams, Params  # noqa: E402
 MJCF_DIR = Path(__file__).resolve().parent.parent / "mjcf"
 AXLE_XML = MJCF_DIR / "axle.xml"
 RIG_XML = MJCF_DIR / "rig.xml"
+VEHICLE_XML = MJCF_DIR / "vehicle.xml"
+SCENE_XML = MJCF_DIR / "scene.xml"
 
 COUPLING_TIMECONST_PER_TIMESTEP = 2.0
 """Coupling solref timeconst in timesteps: the stiffest MuJoCo integrates
@@ -54,6 +56,44 @@ AXLE_PREFIX = "axle/"
 """Name prefix of the axle's elements wherever it is attached."""
 
 
+_MERGED_SECTIONS = ("default", "asset", "tendon", "equality", "actuator", "sensor", "contact")
+
+
+def _read_xml(path: Path) -> ET.Element:
+    """Parse an MJCF file, splicing in attachments with an empty prefix.
+
+    `<attach prefix="">` (scene.xml attaching vehicle.xml) is an include under
+    another name: the attached body goes where the element stands and the
+    child's other sections join the parent's. Prefixed attachments are left
+    for `load_mjcf`.
+    """
+    root = ET.parse(path).getroot()
+    files = {m.get("name"): m.get("file") for a in root.findall("asset") for m in a.findall("model")}
+    spliced = set()
+    for parent in list(root.iter()):
+        for i, element in enumerate(list(parent)):
+            if element.tag != "attach" or element.get("prefix", "") != "":
+                continue
+            name = element.get("model")
+            child = _read_xml(path.parent / files[name])
+            body = child.find(f"worldbody/body[@name='{element.get('body')}']")
+            parent.remove(element)
+            parent.insert(i, body)
+            for section in child:
+                if section.tag not in _MERGED_SECTIONS:
+                    continue  # compiler, option, worldbody: the parent's govern
+                target = root.find(section.tag)
+                if target is None:
+                    target = ET.SubElement(root, section.tag)
+                target.extend(list(section))
+            spliced.add(name)
+    for asset in root.findall("asset"):
+        for model in asset.findall("model"):
+            if model.get("name") in spliced:
+                asset.remove(model)
+    return root
+
+
 def load_mjcf(path: Path) -> tuple[mjcf.RootElement, dict[str, mjcf.RootElement]]:
     """Parse an MJCF file with dm_control.mjcf, resolving MuJoCo `<attach>` elements.
 
@@ -62,7 +102,7 @@ def load_mjcf(path: Path) -> tuple[mjcf.RootElement, dict[str, mjcf.RootElement]
         which stay live: parameters written into a child reach the compiled model.
     """
     path = Path(path)
-    xml_root = ET.parse(path).getroot()
+    xml_root = _read_xml(path)
     files = {}
     for asset in xml_root.findall("asset"):
         for model in asset.findall("model"):

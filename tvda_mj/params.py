@@ -75,6 +75,18 @@ class VehicleParams:
     yaw_inertia_kg_m2: float = param(1530.0, "Table 1", ge=50, le=50000)
     cg_height_m: float = param(0.55, "Table 1", gt=0.05, le=2.0)
     frontal_area_m2: float = param(2.1, "Table 1", ge=0.5, le=10.0)
+    cg_to_front_axle_m: float = param(
+        1.40, "assumption (L_f, not in the paper): 48/52 front/rear static split, typical of a "
+        "rear-motor EV (L_r = wheelbase - L_f = 1.28 m)", gt=0.1, le=5.0)
+    roll_inertia_kg_m2: float = param(
+        550.0, "assumption: whole-car roll inertia about the CG, ~0.35 x yaw inertia", gt=10, le=20000)
+    pitch_inertia_kg_m2: float = param(
+        1400.0, "assumption: whole-car pitch inertia about the CG, ~0.9 x yaw inertia",
+        gt=10, le=50000)
+    unsprung_mass_per_corner_kg: float = param(
+        40.0, "assumption: wheel + tyre (20 kg) and upright, brake, hub (20 kg)", gt=1, le=500)
+    wheel_inertia_kg_m2: float = param(
+        1.0, "assumption: spin inertia of a 17-inch wheel with tyre", gt=0.01, le=20)
     drag_coefficient: float = param(
         0.30, "assumption: typical B-class saloon (not in the paper)", gt=0.0, le=1.5)
     rolling_resistance_coefficient: float = param(
@@ -90,6 +102,14 @@ class VehicleParams:
 
     def __post_init__(self) -> None:
         check_fields(self, "vehicle")
+        if self.cg_to_front_axle_m >= self.wheelbase_m:
+            raise ParameterError("vehicle.cg_to_front_axle_m", self.cg_to_front_axle_m,
+                                 f"must be < vehicle.wheelbase_m = {self.wheelbase_m:g}")
+
+    @property
+    def cg_to_rear_axle_m(self) -> float:
+        """L_r = L - L_f."""
+        return self.wheelbase_m - self.cg_to_front_axle_m
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -161,6 +181,13 @@ class MotorParams:
     peak_torque_Nm: float = param(370.0, "Table 2", gt=0.0, le=20000.0)
     peak_speed_rpm: float = param(13000.0, "Table 2", gt=0.0, le=50000.0)
     rated_speed_rpm: float = param(5000.0, "Table 2", gt=0.0, le=50000.0)
+    torque_response_xi_s: float = param(
+        0.002, "assumption: xi of eq. (36), T/T* = 1/(2 xi^2 s^2 + 2 xi s + 1); a PMSM current "
+        "loop settles in a few ms (the paper gives no value)", gt=0.0, le=1.0)
+    efficiency: float = param(
+        0.92, "assumption: constant motor + inverter efficiency (the paper shows a map, Fig. 10, "
+        "without numbers); electrical power = P_mech / eff when motoring, P_mech * eff when "
+        "generating", gt=0.0, le=1.0)
 
     def __post_init__(self) -> None:
         check_fields(self, "motor")
@@ -180,6 +207,88 @@ def tv_motor_table2() -> MotorParams:
     """Table 2, TV motor."""
     return MotorParams(peak_power_W=30e3, rated_power_W=20e3, peak_torque_Nm=540.0,
                        peak_speed_rpm=1000.0, rated_speed_rpm=400.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class SuspensionParams:
+    """One spring and damper per corner (vertical travel), not in the paper.
+
+    Springs give 1.4 Hz ride frequency on the sprung corner masses of the
+    default car (front 333 kg, rear 368 kg): k = (2 pi 1.4)^2 m. With equal
+    front and rear ride frequency the roll stiffness splits as the static axle
+    loads, which is the split eq. (27) assumes for lateral load transfer.
+    Dampers give 0.3 of critical damping: c = 0.6 sqrt(k m).
+    """
+
+    front_spring_N_per_m: float = param(25700.0, "assumption: 1.4 Hz ride on 333 kg", gt=100, le=1e7)
+    rear_spring_N_per_m: float = param(28400.0, "assumption: 1.4 Hz ride on 368 kg", gt=100, le=1e7)
+    front_damper_N_s_per_m: float = param(1760.0, "assumption: 0.3 x critical", gt=0.0, le=1e6)
+    rear_damper_N_s_per_m: float = param(1940.0, "assumption: 0.3 x critical", gt=0.0, le=1e6)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "suspension")
+
+
+@dataclass(frozen=True, kw_only=True)
+class TireParams:
+    """Magic Formula coefficients of eq. (26) and the transient-slip model.
+
+    Eq. (26) as printed is F = lambda F_z C arctan(B x - E (B x - arctan(B x)))
+    (no outer sine, unlike Pacejka's usual form); it rises monotonically to
+    the asymptote lambda F_z C pi/2. C = 2/pi makes that asymptote lambda F_z,
+    so the force saturates at mu F_z with mu = lambda. The slope at zero slip
+    is lambda F_z C B: B sets the slip (cornering) stiffness per unit load.
+    The paper gives no values; these are assumptions (see each field).
+    """
+
+    b_x: float = param(25.0, "assumption: longitudinal slip stiffness C B = 15.9 F_z per unit "
+                       "slip, typical 15-20 F_z for passenger-car tyres", gt=0.0, le=200.0)
+    c_x: float = param(2.0 / math.pi, "C = 2/pi: eq. (26) saturates at lambda F_z", gt=0.0, le=2.0)
+    e_x: float = param(-2.0, "assumption: 88 % of lambda F_z at 10 % slip, 95 % at 20 %",
+                       ge=-20.0, le=1.0)
+    b_y: float = param(20.4, "assumption: cornering stiffness C B = 13.0 F_z per rad (rear "
+                       "default; front 16.5 -> 10.5 F_z/rad, an effective value that "
+                       "lumps steering compliance and gives mild understeer)", gt=0.0, le=200.0)
+    c_y: float = param(2.0 / math.pi, "C = 2/pi: eq. (26) saturates at lambda F_z", gt=0.0, le=2.0)
+    e_y: float = param(-2.0, "assumption: 90 % of lambda F_z at 8 deg slip angle (rear)",
+                       ge=-20.0, le=1.0)
+    relaxation_length_x_m: float = param(
+        0.15, "assumption: longitudinal relaxation length sigma_kappa, typical 0.1-0.3 m "
+        "(Pacejka, Tire and Vehicle Dynamics, 3rd ed., 2012, ch. 7)", gt=1e-3, le=5.0)
+    relaxation_length_y_m: float = param(
+        0.40, "assumption: lateral relaxation length sigma_alpha, typical 0.3-0.7 m (Pacejka "
+        "2012, ch. 7)", gt=1e-3, le=5.0)
+    low_speed_m_s: float = param(
+        1.5, "below this speed a slip-velocity damping is blended in (MF-Tyre's V_low "
+        "treatment, Pacejka 2012, ch. 7/8); it vanishes with a cosine to this speed",
+        gt=0.0, le=20.0)
+    low_speed_damping_s_per_m: float = param(
+        0.02, "assumption: added transient slip per unit slip velocity at standstill "
+        "(k_Vlow / C_F; damps the tyre-deflection spring when parked)", ge=0.0, le=10.0)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "tire")
+
+
+def front_tire_default() -> TireParams:
+    """Front tyres: lower effective cornering stiffness (B_y 16.5, see TireParams.b_y)."""
+    return TireParams(b_y=16.5)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ControlParams:
+    """TV motor control mode (section 5.2) and its speed loop."""
+
+    tv_mode: str = param("torque", "'torque': follow inputs.tv_motor_torque_Nm (0 = off); "
+                         "'speed': PI-hold inputs.tv_motor_speed_rpm (0 = lock)",
+                         choices=("torque", "speed"))
+    tv_speed_kp_Nm_s_per_rad: float = param(
+        12.0, "assumption: proportional gain of the TV speed loop", ge=0.0, le=1e5)
+    tv_speed_ki_Nm_per_rad: float = param(
+        150.0, "assumption: integral gain of the TV speed loop", ge=0.0, le=1e7)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "control")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -231,6 +340,10 @@ class Params:
     tv_motor: MotorParams = field(default_factory=tv_motor_table2)
     sizing: SizingTargets = field(default_factory=SizingTargets)
     rig: RigParams = field(default_factory=RigParams)
+    suspension: SuspensionParams = field(default_factory=SuspensionParams)
+    tire_front: TireParams = field(default_factory=front_tire_default)
+    tire_rear: TireParams = field(default_factory=TireParams)
+    control: ControlParams = field(default_factory=ControlParams)
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
         """Every effective parameter, defaults included (for params.json)."""

@@ -1,0 +1,31 @@
+<!--
+  The vehicle on flat ground (the road: plane z = 0). Road adhesion (mu, and
+  the mu-split of section 5.2) is not a MuJoCo property here: the ground is
+  frictionless for MuJoCo and tvda_mj/road.py gives the tyre model its lambda.
+  Loads on its own in the viewer (python -m mujoco.viewer, then open this file).
+-->
+<mujoco model="tvda_scene">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="0.001" integrator="implicitfast" solver="Newton" iterations="100" tolerance="1e-10"/>
+
+  <visual>
+    <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>
+    <global azimuth="120" elevation="-20"/>
+  </visual>
+
+  <asset>
+    <model name="vehicle" file="vehicle.xml"/>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.32 0.32 0.34" rgb2="0.38 0.38 0.40"
+             width="512" height="512" mark="edge" markrgb="0.8 0.8 0.8"/>
+    <material name="road" texture="grid" texrepeat="200 200" reflectance="0"/>
+  </asset>
+
+  <worldbody>
+    <light name="sun" pos="0 0 50" dir="0 0 -1" directional="true"/>
+    <geom name="road" type="plane" size="1000 1000 0.1" material="road" contype="0" conaffinity="1"
+          condim="1" friction="0 0 0"/>
+    <!-- The car, names unprefixed (MuJoCo notes that an empty prefix may hinder
+         saving the compiled model to XML; loading and simulating are unaffected). -->
+    <attach model="vehicle" body="chassis" prefix=""/>
+  </worldbody>
+</mujoco>
