@@ -191,6 +191,16 @@ class MotorParams:
 
     def __post_init__(self) -> None:
         check_fields(self, "motor")
+        if self.rated_power_W > self.peak_power_W:
+            raise ParameterError("motor.rated_power_W", self.rated_power_W,
+                                 f"must be <= motor.peak_power_W = {self.peak_power_W:g}")
+        if self.rated_speed_rpm > self.peak_speed_rpm:
+            raise ParameterError("motor.rated_speed_rpm", self.rated_speed_rpm,
+                                 f"must be <= motor.peak_speed_rpm = {self.peak_speed_rpm:g}")
+        if self.base_speed_rpm > self.peak_speed_rpm:
+            raise ParameterError("motor.peak_speed_rpm", self.peak_speed_rpm,
+                                 f"must be >= the base speed peak_power/peak_torque = "
+                                 f"{self.base_speed_rpm:.6g} rpm")
 
     @property
     def base_speed_rpm(self) -> float:

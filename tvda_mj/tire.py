@@ -1,0 +1,161 @@
+"""Tyre forces: the paper's Magic Formula (eq. 25-32) with transient slip.
+
+Steady-state slip (paper's sign conventions, per wheel in its own frame,
+x along the wheel heading, y to its left, both in the road plane):
+
+* slip ratio, eq. (25): s = (R_w omega - V_x) / V_x, > 0 when driving;
+* slip angle, eq. (28)-(31): alpha = -arctan(V_y / V_x), > 0 when the wheel
+  slides to its right, so that F_y = C alpha > 0 pushes it left. For the front
+  wheels this is delta - arctan((v + gamma l_f)/(u -+ b gamma/2)): the paper
+  prints eq. (28)-(29) with the opposite overall sign to eq. (30)-(31),
+  which would make the front tyres push outwards; we use one convention for
+  all four wheels. The paper also uses the mean steer angle delta_f for both
+  front wheels; here each wheel has its own Ackermann angle.
+
+Pure slip, eq. (26): F_x0 = lambda F_z C_x arctan(B_x s - E_x (B_x s - arctan(B_x s))),
+and the same for F_y0 with alpha. Combined slip, eq. (32): with
+sigma_x = |s/(1+s)|, sigma_y = |tan(alpha)/(1+s)|, F_x = F_x0 sigma_x / sigma and
+F_y = F_y0 sigma_y / sigma, sigma = sqrt(sigma_x^2 + sigma_y^2). The (1+s) cancels
+in these ratios, so they are computed as |s|/sqrt(s^2 + tan^2 alpha), which
+has no singularity at s = -1.
+
+Low speed and standstill. Eq. (25) divides by V_x, and the slip-to-force
+map is so stiff at walking speed that an explicit step would chatter. The
+standard cure is the single-contact-point transient tyre model with
+relaxation lengths (Pacejka, Tire and Vehicle Dynamics, 3rd ed., 2012, ch. 7):
+the contact patch deflections u (longitudinal) and v (lateral) obey
+
+    du/dt = -V_sx - |V_x| u / sigma_x,    V_sx = V_x - R_w omega   (slip velocity)
+    dv/dt = -V_sy - |V_x| v / sigma_y,    V_sy = V_y
+
+and the transient slips kappa' = u / sigma_x, tan(alpha') = v / sigma_y replace
+s and alpha in eq. (26)/(32). In steady state kappa' = s and alpha' = alpha;
+at standstill the deflections integrate the slip velocity, so the tyre is a
+stiff spring: a parked car neither divides by zero nor creeps. Below
+`low_speed_m_s` a slip-velocity damping (MF-Tyre's V_low treatment, same
+book) is blended in with a cosine, to damp that spring. The deflection
+equations are integrated exactly over a step for the step's slip velocity
+(unconditionally stable).
+
+Rolling resistance is a torque -f F_z R_w on the wheel, faded in over the
+first few cm/s of rolling speed so it vanishes at rest.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .params import TireParams
+
+WHEELS = ("fl", "fr", "rl", "rr")
+"""Wheel order everywhere: front left, front right, rear left, rear right."""
+
+ROLLING_RESISTANCE_FADE_M_S = 0.05
+"""Rolling speed over which the rolling-resistance torque fades in (tanh)."""
+
+
+def magic_formula(slip: np.ndarray | float, fz: np.ndarray | float, lam: np.ndarray | float,
+                  b: np.ndarray | float, c: np.ndarray | float,
+                  e: np.ndarray | float) -> np.ndarray:
+    """Eq. (26): lambda F_z C arctan(B x - E (B x - arctan(B x))), x = s or alpha (rad)."""
+    bx = np.multiply(b, slip)
+    return np.multiply(lam, fz) * np.multiply(c, np.arctan(bx - np.multiply(e, bx - np.arctan(bx))))
+
+
+def combined_weights(kappa: np.ndarray | float,
+                     tan_alpha: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. (32) weights (sigma_x/sigma, sigma_y/sigma); (1, 1) where both slips are zero."""
+    kappa = np.asarray(kappa, dtype=float)
+    tan_alpha = np.asarray(tan_alpha, dtype=float)
+    norm = np.hypot(kappa, tan_alpha)
+    safe = np.where(norm > 0.0, norm, 1.0)
+    wx = np.where(norm > 0.0, np.abs(kappa) / safe, 1.0)
+    wy = np.where(norm > 0.0, np.abs(tan_alpha) / safe, 1.0)
+    return wx, wy
+
+
+def combined_forces(kappa: np.ndarray | float, alpha_rad: np.ndarray | float,
+                    fz: np.ndarray | float, lam: np.ndarray | float,
+                    p: TireParams) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. (26) and (32): (F_x, F_y) for slip ratio kappa and slip angle alpha."""
+    fx0 = magic_formula(kappa, fz, lam, p.b_x, p.c_x, p.e_x)
+    fy0 = magic_formula(alpha_rad, fz, lam, p.b_y, p.c_y, p.e_y)
+    wx, wy = combined_weights(kappa, np.tan(alpha_rad))
+    return fx0 * wx, fy0 * wy
+
+
+def slip_ratio(omega_rad_s: float, wheel_radius_m: float, vx_m_s: float) -> float:
+    """Eq. (25): s = (R_w omega - V_x) / V_x (steady state, V_x != 0)."""
+    return (wheel_radius_m * omega_rad_s - vx_m_s) / vx_m_s
+
+
+def slip_angle_rad(vx_m_s: float, vy_m_s: float) -> float:
+    """Eq. (30)-(31) in the wheel's own frame: alpha = -arctan(V_y / V_x)."""
+    return -math.atan2(vy_m_s, abs(vx_m_s))
+
+
+class TireSet:
+    """The four tyres of the car: transient slip state and forces, vectorized.
+
+    Per step, `update` takes each wheel's centre velocity in its own road-plane
+    frame, its spin rate, its vertical load and the road's lambda, advances the
+    deflections and returns the forces. Arrays are in WHEELS order.
+    """
+
+    def __init__(self, front: TireParams, rear: TireParams, wheel_radius_m: float,
+                 rolling_resistance: float, timestep_s: float):
+        pick = lambda name: np.array([getattr(front, name)] * 2 + [getattr(rear, name)] * 2)  # noqa: E731
+        self.b_x, self.c_x, self.e_x = pick("b_x"), pick("c_x"), pick("e_x")
+        self.b_y, self.c_y, self.e_y = pick("b_y"), pick("c_y"), pick("e_y")
+        self.sigma_x, self.sigma_y = pick("relaxation_length_x_m"), pick("relaxation_length_y_m")
+        self.v_low, self.k_low = pick("low_speed_m_s"), pick("low_speed_damping_s_per_m")
+        self.radius_m = wheel_radius_m
+        self.rolling_resistance = rolling_resistance
+        self.dt = timestep_s
+        self.u = np.zeros(4)  # longitudinal deflection, m
+        self.v = np.zeros(4)  # lateral deflection, m
+        self.kappa = np.zeros(4)
+        self.alpha_rad = np.zeros(4)
+        self.fx_N = np.zeros(4)
+        self.fy_N = np.zeros(4)
+        self.rolling_torque_Nm = np.zeros(4)
+
+    def reset(self) -> None:
+        """Relax all deflections (a tyre at rest with no slip history)."""
+        self.u[:] = 0.0
+        self.v[:] = 0.0
+
+    def update(self, vx: np.ndarray, vy: np.ndarray, omega: np.ndarray, fz: np.ndarray,
+               lam: np.ndarray) -> None:
+        """Advance the deflections one step and compute forces and rolling torques.
+
+        Args:
+            vx, vy: wheel-centre velocity along the wheel heading and to its left, m/s.
+            omega: wheel spin rate, rad/s (positive = forward travel).
+            fz: vertical load, N (>= 0).
+            lam: road adhesion lambda at each contact.
+        """
+        speed = np.abs(vx)
+        v_sx = vx - self.radius_m * omega
+        # exact solution of du/dt = -V_s - a u over one step, a = |V_x|/sigma
+        for state, sigma, v_s in ((self.u, self.sigma_x, v_sx), (self.v, self.sigma_y, vy)):
+            a_dt = speed / sigma * self.dt
+            decay = np.exp(-a_dt)
+            gain = np.where(a_dt > 1e-9, -np.expm1(-a_dt) / np.maximum(a_dt, 1e-300), 1.0) * self.dt
+            state *= decay
+            state -= gain * v_s
+        blend = np.where(speed < self.v_low, 0.5 * (1.0 + np.cos(np.pi * speed / self.v_low)), 0.0)
+        damping = self.k_low * blend
+        kappa = self.u / self.sigma_x - damping * v_sx
+        tan_alpha = self.v / self.sigma_y - damping * vy
+        alpha = np.arctan(tan_alpha)
+        fx0 = magic_formula(kappa, fz, lam, self.b_x, self.c_x, self.e_x)
+        fy0 = magic_formula(alpha, fz, lam, self.b_y, self.c_y, self.e_y)
+        wx, wy = combined_weights(kappa, tan_alpha)
+        self.kappa, self.alpha_rad = kappa, alpha
+        self.fx_N = fx0 * wx
+        self.fy_N = fy0 * wy
+        self.rolling_torque_Nm = (-self.rolling_resistance * fz * self.radius_m
+                                  * np.tanh(self.radius_m * omega / ROLLING_RESISTANCE_FADE_M_S))
