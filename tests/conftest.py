@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import mujoco
 import numpy as np
 import pytest
 
@@ -30,12 +29,10 @@ def settle(plant, duration_s: float) -> dict[str, float]:
     n = round(duration_s / dt)
     for step in range(n):
         plant.data.time = step * dt
-        plant.set_inputs(plant.data.time)
-        mujoco.mj_step(plant.model, plant.data)
+        plant.advance(plant.data.time)
         assert not plant.data.warning.number.any(), "MuJoCo warning while stepping"
     plant.data.time = n * dt
-    plant.set_inputs(plant.data.time)
-    mujoco.mj_forward(plant.model, plant.data)
+    plant.finish(plant.data.time)
     row = np.zeros(len(plant.channels))
     plant.read(row)
     return dict(zip(plant.channels, row.tolist()))

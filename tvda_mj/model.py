@@ -23,9 +23,10 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "disable")  # only mjcf is used; never render
 
 import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
 from dm_control import mjcf  # noqa: E402
 
-from .params import DrivelineParams, Params  # noqa: E402
+from .params import DrivelineParams, ParameterError, Params  # noqa: E402
 
 MJCF_DIR = Path(__file__).resolve().parent.parent / "mjcf"
 AXLE_XML = MJCF_DIR / "axle.xml"
@@ -197,3 +198,109 @@ def compile_mjcf(root: mjcf.RootElement) -> mujoco.MjModel:
 def build_rig(params: Params, timestep_s: float) -> mujoco.MjModel:
     """Compiled bench model for the given parameters."""
     return compile_mjcf(build_rig_mjcf(params, timestep_s))
+
+
+WHEELS = ("fl", "fr", "rl", "rr")
+
+
+def _set_corner_geometry(root: mjcf.RootElement, params: Params) -> None:
+    v = params.vehicle
+    lf, lr, half, r = v.cg_to_front_axle_m, v.cg_to_rear_axle_m, 0.5 * v.track_m, v.wheel_radius_m
+    z = r - v.cg_height_m  # wheel centres below the CG, at rest
+    corner = {"fl": (lf, half), "fr": (lf, -half), "rl": (-lr, half), "rr": (-lr, -half)}
+    for w, (x, y) in corner.items():
+        root.find("body", f"{w}_upright").pos = [x, y, z]
+        root.find("geom", f"{w}_tire").size = [r]
+        root.find("geom", f"{w}_tire_visual").size = [r, 0.1]
+        root.find("site", f"{w}_contact_zone").size = [r + 0.03]
+    root.find("body", "axle_mount").pos = [-lr, 0.0, z]
+    root.find("body", "chassis").pos = [0.0, 0.0, v.cg_height_m]
+    m_u = v.unsprung_mass_per_corner_kg
+    for w in WHEELS:
+        wheel = root.find("body", f"{w}_wheel")
+        wheel.inertial.mass = 0.5 * m_u
+        side = TRANSVERSE_INERTIA_FRACTION * v.wheel_inertia_kg_m2
+        wheel.inertial.diaginertia = [side, v.wheel_inertia_kg_m2, side]
+        knuckle = root.find("body", f"{w}_knuckle")
+        upright_mass = 0.5 * m_u - (knuckle.inertial.mass if knuckle is not None else 0.0)
+        root.find("body", f"{w}_upright").inertial.mass = upright_mass
+
+
+def _set_suspension(root: mjcf.RootElement, params: Params) -> None:
+    """Springs, dampers and the preload that makes the design pose static equilibrium."""
+    v, s = params.vehicle, params.suspension
+    length = v.wheelbase_m
+    static = {"f": v.mass_kg * 9.81 * v.cg_to_rear_axle_m / (2 * length),
+              "r": v.mass_kg * 9.81 * v.cg_to_front_axle_m / (2 * length)}
+    spring = {"f": s.front_spring_N_per_m, "r": s.rear_spring_N_per_m}
+    damper = {"f": s.front_damper_N_s_per_m, "r": s.rear_damper_N_s_per_m}
+    for w in WHEELS:
+        axle = w[0]
+        sprung_corner_N = static[axle] - v.unsprung_mass_per_corner_kg * 9.81
+        joint = root.find("joint", f"{w}_suspension")
+        joint.stiffness = spring[axle]
+        joint.damping = damper[axle]
+        joint.springref = -sprung_corner_N / spring[axle]
+
+
+def _balance_chassis(root: mjcf.RootElement, params: Params) -> None:
+    """Give the chassis the mass, CG and inertia that make the whole car match Table 1.
+
+    Everything else (uprights, wheels, axle members) has its own mass; the
+    chassis takes the rest of Table 1's 1560 kg, its centre of mass is placed
+    so that the car's CG is at L_f behind the front axle, on the centre line,
+    at height h, and its inertia tensor so that the car's roll, pitch and yaw
+    inertias about that CG are the parameters' (yaw: Table 1's 1530 kg m^2).
+    """
+    v = params.vehicle
+    chassis = root.find("body", "chassis")
+    model = compile_mjcf(root)
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    cid = model.body("chassis").id
+    others = [b for b in range(1, model.nbody) if b != cid]
+    m_others = float(model.body_mass[others].sum())
+    m_chassis = v.mass_kg - m_others
+    if m_chassis <= 0.2 * v.mass_kg:
+        raise ParameterError("vehicle.mass_kg", v.mass_kg,
+                             f"must leave a sprung mass: the wheels, uprights and axle weigh "
+                             f"{m_others:.1f} kg")
+    cg = data.xpos[cid].copy()  # chassis frame origin = the car's CG at rest
+    first = np.zeros(3)
+    inertia_others = np.zeros((3, 3))
+    for b in others:
+        m_b = model.body_mass[b]
+        d = data.xipos[b] - cg
+        rot = data.ximat[b].reshape(3, 3)
+        inertia_others += rot @ np.diag(model.body_inertia[b]) @ rot.T
+        inertia_others += m_b * (d @ d * np.eye(3) - np.outer(d, d))
+        first += m_b * d
+    com = -first / m_chassis  # chassis COM relative to the CG (chassis frame = world here)
+    target = np.diag([v.roll_inertia_kg_m2, v.pitch_inertia_kg_m2, v.yaw_inertia_kg_m2])
+    own = target - inertia_others - m_chassis * (com @ com * np.eye(3) - np.outer(com, com))
+    eig = np.linalg.eigvalsh(own)
+    if eig.min() <= 0 or 2 * eig.max() >= eig.sum():
+        raise ParameterError("vehicle.yaw_inertia_kg_m2", v.yaw_inertia_kg_m2,
+                             "with the roll and pitch inertias it must leave the chassis a "
+                             "physical inertia after wheels, uprights and axle are counted")
+    chassis.inertial.mass = m_chassis
+    chassis.inertial.pos = com
+    chassis.inertial.fullinertia = [own[0, 0], own[1, 1], own[2, 2], own[0, 1], own[0, 2],
+                                    own[1, 2]]
+
+
+def build_vehicle_mjcf(params: Params, timestep_s: float) -> mjcf.RootElement:
+    """The car of Table 1 with the TVDa on the rear axle, on flat ground, as MJCF."""
+    root, children = load_mjcf(SCENE_XML)
+    axle = children[AXLE_PREFIX]
+    apply_driveline(axle, params.driveline, params)
+    apply_timestep([root, axle], timestep_s)
+    _set_corner_geometry(root, params)
+    _set_suspension(root, params)
+    _balance_chassis(root, params)
+    return root
+
+
+def build_vehicle(params: Params, timestep_s: float) -> mujoco.MjModel:
+    """Compiled vehicle model for the given parameters."""
+    return compile_mjcf(build_vehicle_mjcf(params, timestep_s))

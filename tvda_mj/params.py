@@ -302,6 +302,25 @@ class ControlParams:
 
 
 @dataclass(frozen=True, kw_only=True)
+class RoadParams:
+    """Road adhesion lambda of eq. (26) (section 5.2 uses 0.2 left, 1.0 right).
+
+    A scenario sets it in its [road] table: `mu` for both sides, or `mu_left`
+    and `mu_right` for a mu-split. The split runs along the x axis at
+    y = split_y_m: a contact at y >= split_y_m is on the left (low-mu) side.
+    """
+
+    mu_left: float = param(1.0, "section 5.2 (left 0.2 on the mu-split); 1.0 dry asphalt",
+                           ge=0.0, le=1.5)
+    mu_right: float = param(1.0, "section 5.2 (right 1.0)", ge=0.0, le=1.5)
+    split_y_m: float = param(0.0, "lateral position of the mu-split line (the car starts on "
+                             "y = 0)", ge=-100.0, le=100.0)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "road")
+
+
+@dataclass(frozen=True, kw_only=True)
 class SizingTargets:
     """Performance targets of section 3 (Table 1) and the turning case of eq. (19)."""
 
@@ -354,6 +373,7 @@ class Params:
     tire_front: TireParams = field(default_factory=front_tire_default)
     tire_rear: TireParams = field(default_factory=TireParams)
     control: ControlParams = field(default_factory=ControlParams)
+    road: RoadParams = field(default_factory=RoadParams)
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
         """Every effective parameter, defaults included (for params.json)."""

@@ -1,13 +1,9 @@
 """The bench of section 2.3 as a plant: inputs in, named channels out.
 
-Measurements, as the paper's sensors would take them:
-
-* speeds: MuJoCo `jointvel` sensors on each member (rad/s -> rpm);
-* motor torques: `actuatorfrc` sensors (the command after the envelope clamp);
-* half-shaft torques: the generalized force of the 1:1 coupling equality
-  between shaft and load (`efc_force` of that row), i.e. a torque sensor
-  between shaft and dynamometer; positive when the shaft drives the load
-  forward.
+Measurements are those of tvda_mj.axle.AxleProbe (speed sensors, motor torque
+sensors, half-shaft torque from the shaft-load couplings). The motors are
+ideal torque sources here (clamped at Table 2's peak torque): the bench checks
+the gear kinematics and statics of section 2.2, not the motor dynamics.
 
 All values of one row belong to the same instant: the state at the start of
 the step in which MuJoCo computed them.
@@ -15,17 +11,13 @@ the step in which MuJoCo computed them.
 
 from __future__ import annotations
 
-import math
-
 import mujoco
 import numpy as np
 
 from . import theory
-from .model import AXLE_PREFIX as AX
-from .model import build_rig
+from .axle import RPM_PER_RAD_S, AxleProbe, driveline_warnings
+from .model import AXLE_PREFIX, build_rig
 from .scenario import Scenario
-
-RPM_PER_RAD_S = 30.0 / math.pi
 
 CHANNELS = (
     "main_motor_speed_rpm", "second_axle_speed_rpm", "housing_speed_rpm", "ring_speed_rpm",
@@ -40,9 +32,6 @@ CHANNELS = (
 """Rig telemetry channels after time_s. *_theory_* are eq. (3) from the
 measured shaft speeds and eq. (7) from the measured motor torques."""
 
-_SPEED_SENSORS = ("main_motor_speed", "second_axle_speed", "housing_speed", "ring_speed",
-                  "tv_motor_speed", "left_shaft_speed", "right_shaft_speed")
-
 
 class RigPlant:
     """Bench model, its data and the mapping from inputs to channels."""
@@ -55,16 +44,12 @@ class RigPlant:
         self.model = build_rig(scenario.params, scenario.timestep_s)
         self.data = mujoco.MjData(self.model)
         m = self.model
-        self._speed_adr = np.array([m.sensor(AX + n).adr[0] for n in _SPEED_SENSORS])
-        self._torque_adr = np.array([m.sensor(AX + n).adr[0] for n in ("main_motor_torque",
-                                                                       "tv_motor_torque")])
-        self._act = {n: m.actuator(AX + n).id for n in ("main_motor", "tv_motor")}
+        self.axle = AxleProbe(m, self.data, AXLE_PREFIX)
+        self._act = {"main_motor": self.axle.main_motor_act, "tv_motor": self.axle.tv_motor_act}
         self.speed_mode = self.params.rig.shaft_mode == "speed"
         if self.speed_mode:
             self._act["left_dyno"] = m.actuator("left_dyno").id
             self._act["right_dyno"] = m.actuator("right_dyno").id
-        self._coupling_eq = np.array([m.equality(n).id for n in ("left_shaft_coupling",
-                                                                  "right_shaft_coupling")])
         zero = lambda t: 0.0  # noqa: E731 - an absent input is held at zero
         self._inputs = {name: scenario.inputs.get(name, zero) for name in (
             "left_shaft_speed_rpm", "right_shaft_speed_rpm", "main_motor_torque_Nm",
@@ -84,24 +69,21 @@ class RigPlant:
             ctrl[self._act["left_dyno"]] = cmd[0] / RPM_PER_RAD_S
             ctrl[self._act["right_dyno"]] = cmd[1] / RPM_PER_RAD_S
 
-    def shaft_torques_Nm(self) -> tuple[float, float]:
-        """Torque each half shaft delivers to its load, from the coupling rows."""
-        d = self.data
-        rows = np.flatnonzero(d.efc_type[: d.ne] == mujoco.mjtConstraint.mjCNSTR_EQUALITY)
-        out = []
-        for eq_id in self._coupling_eq:
-            row = rows[d.efc_id[rows] == eq_id]
-            # joint1 of the coupling is the load, so the row's Jacobian on the
-            # load is +1 and efc_force is the torque applied to the load.
-            out.append(float(d.efc_force[row[0]]) if row.size else 0.0)
-        return out[0], out[1]
+    def advance(self, t_s: float) -> None:
+        """One step from t_s: inputs at t_s, then mj_step."""
+        self.set_inputs(t_s)
+        mujoco.mj_step(self.model, self.data)
+
+    def finish(self, t_s: float) -> None:
+        """Inputs and all derived quantities at the final instant, without stepping."""
+        self.set_inputs(t_s)
+        mujoco.mj_forward(self.model, self.data)
 
     def read(self, out: np.ndarray) -> None:
         """Fill `out` (len(CHANNELS)) with the current channel values."""
-        d = self.data
-        speeds = d.sensordata[self._speed_adr] * RPM_PER_RAD_S
-        t_main, t_tv = d.sensordata[self._torque_adr]
-        t_left, t_right = self.shaft_torques_Nm()
+        speeds = self.axle.speeds_rpm()
+        t_main, t_tv = self.axle.motor_torques_Nm()
+        t_left, t_right = self.axle.shaft_torques_Nm()
         dl = self.params.driveline
         n_left, n_right = speeds[5], speeds[6]
         th_left, th_right = theory.shaft_torques(t_main, t_tv, dl.k, dl.i1, dl.i2, dl.i3)
@@ -134,17 +116,13 @@ class RigPlant:
                 row["tv_motor_torque_Nm"], dl.k),
         }
 
+    def summary(self, final: dict[str, float]) -> dict[str, float]:
+        """Run-level figures beyond the checkpoints: none for the bench."""
+        return {}
+
     def warnings(self) -> list[str]:
         """Static warnings about the set-up (known before the run)."""
-        out = []
-        dl = self.params.driveline
-        if not dl.i3_on_criterion:
-            crit = theory.i3_design_criterion(dl.k, dl.i2)
-            res = 1.0 + dl.k - dl.k * dl.i2 * dl.i3
-            out.append(
-                f"driveline.i3 = {dl.i3:g} is off the design criterion (1+k)/(k i2) = {crit:.5g}: "
-                f"driving straight the TV motor turns at {res:+.4g} x the housing speed, and "
-                f"T_tv changes the total drive torque by {res:+.4g} x T_tv (eq. 3 and 7)")
+        out = driveline_warnings(self.params.driveline)
         for name, motor in (("main_motor_torque_Nm", self.params.main_motor),
                             ("tv_motor_torque_Nm", self.params.tv_motor)):
             table = self.scenario.inputs.get(name)

@@ -3,8 +3,11 @@
 Layout of a scenario file::
 
     [scenario]            name, model, duration_s, timestep_s, log_rate_hz,
-                          description (optional), summary_times_s (optional)
+                          description, summary_times_s, initial_speed_kmh,
+                          steady_window_s (the last four optional)
     [params.<group>]      overrides of tvda_mj.params defaults
+    [road]                vehicle only: mu (both sides) or mu_left and mu_right,
+                          split_y_m
     [inputs]              time tables [[t_s, value], ...] named after what they drive
 
 `--set KEY=VALUE` overrides any dotted key with a TOML value before
@@ -28,7 +31,7 @@ from typing import Any
 from .params import ParameterError, Params, build_params
 from .timetable import TableError, TimeTable
 
-MODELS = ("rig",)
+MODELS = ("rig", "vehicle")
 """Model kinds a scenario may name in scenario.model."""
 
 INPUTS: dict[str, dict[str, str]] = {
@@ -37,6 +40,12 @@ INPUTS: dict[str, dict[str, str]] = {
         "right_shaft_speed_rpm": "dynamometer set speed of the right half shaft (shaft_mode 'speed')",
         "main_motor_torque_Nm": "main motor torque command",
         "tv_motor_torque_Nm": "TV motor torque command",
+    },
+    "vehicle": {
+        "main_motor_torque_Nm": "main motor torque command (limited by the Table 2 envelope)",
+        "front_wheel_angle_deg": "mean front wheel angle, > 0 left (Ackermann per wheel, eq. 18)",
+        "tv_motor_torque_Nm": "TV motor torque command (params.control.tv_mode = 'torque')",
+        "tv_motor_speed_rpm": "TV motor speed target (tv_mode = 'speed'; 0 locks the TV motor)",
     },
 }
 """Input time tables each model accepts, with what they drive."""
@@ -64,6 +73,8 @@ class Scenario:
     log_rate_hz: float
     description: str
     summary_times_s: tuple[float, ...]
+    initial_speed_kmh: float
+    steady_window_s: float
     params: Params
     inputs: dict[str, TimeTable]
     source: str
@@ -88,6 +99,8 @@ class Scenario:
                 "effective_log_rate_hz": 1.0 / (self.log_every_steps * self.timestep_s),
                 "description": self.description,
                 "summary_times_s": list(self.summary_times_s),
+                "initial_speed_kmh": self.initial_speed_kmh,
+                "steady_window_s": self.steady_window_s,
                 "source": self.source, "overrides": list(self.overrides),
             },
             "params": self.params.to_dict(),
@@ -175,14 +188,14 @@ def validate(raw: dict[str, Any], origin: str, overrides: tuple[str, ...] = ()) 
         ScenarioError: naming the first bad key.
     """
     for section in raw:
-        if section not in ("scenario", "params", "inputs"):
-            raise ScenarioError(f"{origin}: {section} = {raw[section]!r}: unknown section; "
-                                "allowed: scenario, params, inputs")
+        if section not in ("scenario", "params", "road", "inputs"):
+            raise ScenarioError(f"{origin}: {section} = {_short(raw[section])}: unknown section; "
+                                "allowed: scenario, params, road, inputs")
     sc = raw.get("scenario")
     if not isinstance(sc, dict):
         raise ScenarioError(f"{origin}: scenario = {sc!r}: a [scenario] table is required")
     allowed = ("name", "model", "duration_s", "timestep_s", "log_rate_hz", "description",
-               "summary_times_s")
+               "summary_times_s", "initial_speed_kmh", "steady_window_s")
     for key in sc:
         if key not in allowed:
             raise ScenarioError(f"{origin}: scenario.{key} = {sc[key]!r}: unknown key; "
@@ -215,14 +228,32 @@ def validate(raw: dict[str, Any], origin: str, overrides: tuple[str, ...] = ()) 
     summary_times = [_number(origin, "scenario.summary_times_s", t, ge=0.0, le=duration)
                      for t in summary_times]
 
+    initial_speed = _number(origin, "scenario.initial_speed_kmh", sc.get("initial_speed_kmh", 0.0),
+                            ge=0.0, le=300.0)
+    if initial_speed > 0 and model != "vehicle":
+        raise ScenarioError(f"{origin}: scenario.initial_speed_kmh = {initial_speed!r}: only "
+                            "for model 'vehicle'")
+    steady_window = _number(origin, "scenario.steady_window_s",
+                            sc.get("steady_window_s", min(3.0, duration)), gt=0.0, le=duration)
+
     params_raw = raw.get("params", {})
     if not isinstance(params_raw, dict) or not all(isinstance(v, dict) for v in params_raw.values()):
-        raise ScenarioError(f"{origin}: params = {params_raw!r}: must hold tables "
+        raise ScenarioError(f"{origin}: params = {_short(params_raw)}: must hold tables "
                             "[params.<group>] of key = value")
+    if "road" in params_raw:
+        raise ScenarioError(f"{origin}: params.road = {_short(params_raw['road'])}: set the road "
+                            "in its own [road] table (road.mu, road.mu_left, road.mu_right)")
+    params_raw = dict(params_raw)
+    road_raw = raw.get("road")
+    if road_raw is not None:
+        if model != "vehicle":
+            raise ScenarioError(f"{origin}: road = {_short(road_raw)}: only for model 'vehicle'")
+        params_raw["road"] = _road_overrides(origin, road_raw)
     try:
         params = build_params(params_raw)
     except ParameterError as err:
-        raise ScenarioError(f"{origin}: params.{err}") from None
+        prefix = "" if err.key.startswith("road.") else "params."
+        raise ScenarioError(f"{origin}: {prefix}{err}") from None
 
     inputs_raw = raw.get("inputs", {})
     if not isinstance(inputs_raw, dict):
@@ -237,6 +268,11 @@ def validate(raw: dict[str, Any], origin: str, overrides: tuple[str, ...] = ()) 
             inputs[key] = TimeTable.from_rows(rows)
         except TableError as err:
             raise ScenarioError(f"{origin}: inputs.{key} = {_short(rows)}: {err}") from None
+    if model == "vehicle":
+        unused = "tv_motor_speed_rpm" if params.control.tv_mode == "torque" else "tv_motor_torque_Nm"
+        if unused in inputs:
+            raise ScenarioError(f"{origin}: inputs.{unused} = {_short(inputs_raw[unused])}: not "
+                                f"used with params.control.tv_mode = {params.control.tv_mode!r}")
     if model == "rig" and params.rig.shaft_mode == "held":
         for key in SPEED_INPUTS:
             if key in inputs:
@@ -245,8 +281,29 @@ def validate(raw: dict[str, Any], origin: str, overrides: tuple[str, ...] = ()) 
                                     "locked); use shaft_mode = 'speed'")
     return Scenario(name=name, model=model, duration_s=duration, timestep_s=timestep,
                     log_rate_hz=log_rate, description=description,
-                    summary_times_s=tuple(float(t) for t in summary_times), params=params,
+                    summary_times_s=tuple(float(t) for t in summary_times),
+                    initial_speed_kmh=initial_speed, steady_window_s=steady_window, params=params,
                     inputs=inputs, source=origin, overrides=overrides)
+
+
+def _road_overrides(origin: str, road: Any) -> dict[str, Any]:
+    """[road] -> RoadParams fields: mu sets both sides, or mu_left and mu_right."""
+    if not isinstance(road, dict):
+        raise ScenarioError(f"{origin}: road = {_short(road)}: must be a table with mu or "
+                            "mu_left and mu_right")
+    allowed = ("mu", "mu_left", "mu_right", "split_y_m")
+    for key in road:
+        if key not in allowed:
+            raise ScenarioError(f"{origin}: road.{key} = {_short(road[key])}: unknown key; "
+                                f"allowed: {', '.join(allowed)}")
+    out = {k: v for k, v in road.items() if k != "mu"}
+    if "mu" in road:
+        for side in ("mu_left", "mu_right"):
+            if side in road:
+                raise ScenarioError(f"{origin}: road.{side} = {_short(road[side])}: give either "
+                                    "road.mu (both sides) or road.mu_left and road.mu_right")
+            out[side] = road["mu"]
+    return out
 
 
 def _short(value: Any, limit: int = 60) -> str:

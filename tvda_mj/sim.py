@@ -23,10 +23,11 @@ import numpy as np
 
 from .progress import Progress
 from .rig import RigPlant
+from .vehicle import VehiclePlant
 from .scenario import Scenario, ScenarioError
 from .telemetry import CsvSink, RerunSink
 
-PLANTS = {"rig": RigPlant}
+PLANTS = {"rig": RigPlant, "vehicle": VehiclePlant}
 """scenario.model -> plant class."""
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 2, 3, 130
@@ -136,11 +137,10 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
     try:
         for step in range(n_steps + 1):
             data.time = step * dt  # exact multiples: no drift from repeated addition
-            plant.set_inputs(data.time)
             if step < n_steps:
-                mujoco.mj_step(model, data)
+                plant.advance(data.time)
             else:
-                mujoco.mj_forward(model, data)  # sensors and forces of the final state
+                plant.finish(data.time)  # sensors and forces of the final state
             problem = _warning_text(data)
             if problem is None and not np.isfinite(data.qvel).all():
                 problem = "non-finite joint velocity"
@@ -174,6 +174,7 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
         "wall_s": wall,
         "real_time_factor": sim_time / wall if wall > 0 else None,
         "checkpoints": checkpoints,
+        **plant.summary(dict(zip(columns, row.tolist()))),
         "final": dict(zip(columns, row.tolist())),
         "channel_min": {c: float(v) for c, v in zip(columns, lo)},
         "channel_max": {c: float(v) for c, v in zip(columns, hi)},

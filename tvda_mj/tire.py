@@ -97,38 +97,37 @@ def slip_angle_rad(vx_m_s: float, vy_m_s: float) -> float:
 
 
 class TireSet:
-    """The four tyres of the car: transient slip state and forces, vectorized.
+    """The four tyres of the car: transient slip state and forces.
 
     Per step, `update` takes each wheel's centre velocity in its own road-plane
     frame, its spin rate, its vertical load and the road's lambda, advances the
-    deflections and returns the forces. Arrays are in WHEELS order.
+    deflections and stores the forces. Sequences are in WHEELS order. The
+    per-step path is plain Python floats (four wheels are too few for numpy to
+    pay off); `combined_forces` above is the vectorized reference it is tested
+    against.
     """
 
     def __init__(self, front: TireParams, rear: TireParams, wheel_radius_m: float,
                  rolling_resistance: float, timestep_s: float):
-        pick = lambda name: np.array([getattr(front, name)] * 2 + [getattr(rear, name)] * 2)  # noqa: E731
-        self.b_x, self.c_x, self.e_x = pick("b_x"), pick("c_x"), pick("e_x")
-        self.b_y, self.c_y, self.e_y = pick("b_y"), pick("c_y"), pick("e_y")
-        self.sigma_x, self.sigma_y = pick("relaxation_length_x_m"), pick("relaxation_length_y_m")
-        self.v_low, self.k_low = pick("low_speed_m_s"), pick("low_speed_damping_s_per_m")
+        self.params = (front, front, rear, rear)
         self.radius_m = wheel_radius_m
         self.rolling_resistance = rolling_resistance
         self.dt = timestep_s
-        self.u = np.zeros(4)  # longitudinal deflection, m
-        self.v = np.zeros(4)  # lateral deflection, m
-        self.kappa = np.zeros(4)
-        self.alpha_rad = np.zeros(4)
-        self.fx_N = np.zeros(4)
-        self.fy_N = np.zeros(4)
-        self.rolling_torque_Nm = np.zeros(4)
+        self.u = [0.0] * 4  # longitudinal deflection, m
+        self.v = [0.0] * 4  # lateral deflection, m
+        self.kappa = [0.0] * 4
+        self.alpha_rad = [0.0] * 4
+        self.fx_N = [0.0] * 4
+        self.fy_N = [0.0] * 4
+        self.rolling_torque_Nm = [0.0] * 4
 
     def reset(self) -> None:
         """Relax all deflections (a tyre at rest with no slip history)."""
-        self.u[:] = 0.0
-        self.v[:] = 0.0
+        self.u = [0.0] * 4
+        self.v = [0.0] * 4
 
-    def update(self, vx: np.ndarray, vy: np.ndarray, omega: np.ndarray, fz: np.ndarray,
-               lam: np.ndarray) -> None:
+    def update(self, vx: list[float], vy: list[float], omega: list[float], fz: list[float],
+               lam: list[float]) -> None:
         """Advance the deflections one step and compute forces and rolling torques.
 
         Args:
@@ -137,25 +136,39 @@ class TireSet:
             fz: vertical load, N (>= 0).
             lam: road adhesion lambda at each contact.
         """
-        speed = np.abs(vx)
-        v_sx = vx - self.radius_m * omega
-        # exact solution of du/dt = -V_s - a u over one step, a = |V_x|/sigma
-        for state, sigma, v_s in ((self.u, self.sigma_x, v_sx), (self.v, self.sigma_y, vy)):
-            a_dt = speed / sigma * self.dt
-            decay = np.exp(-a_dt)
-            gain = np.where(a_dt > 1e-9, -np.expm1(-a_dt) / np.maximum(a_dt, 1e-300), 1.0) * self.dt
-            state *= decay
-            state -= gain * v_s
-        blend = np.where(speed < self.v_low, 0.5 * (1.0 + np.cos(np.pi * speed / self.v_low)), 0.0)
-        damping = self.k_low * blend
-        kappa = self.u / self.sigma_x - damping * v_sx
-        tan_alpha = self.v / self.sigma_y - damping * vy
-        alpha = np.arctan(tan_alpha)
-        fx0 = magic_formula(kappa, fz, lam, self.b_x, self.c_x, self.e_x)
-        fy0 = magic_formula(alpha, fz, lam, self.b_y, self.c_y, self.e_y)
-        wx, wy = combined_weights(kappa, tan_alpha)
-        self.kappa, self.alpha_rad = kappa, alpha
-        self.fx_N = fx0 * wx
-        self.fy_N = fy0 * wy
-        self.rolling_torque_Nm = (-self.rolling_resistance * fz * self.radius_m
-                                  * np.tanh(self.radius_m * omega / ROLLING_RESISTANCE_FADE_M_S))
+        dt, radius = self.dt, self.radius_m
+        atan, exp, expm1 = math.atan, math.exp, math.expm1
+        for i in range(4):
+            p = self.params[i]
+            speed = abs(vx[i])
+            v_sx = vx[i] - radius * omega[i]
+            v_sy = vy[i]
+            # exact solution of dq/dt = -V_s - (|V_x|/sigma) q over one step
+            a_dt = speed / p.relaxation_length_x_m * dt
+            gain = -expm1(-a_dt) / a_dt * dt if a_dt > 1e-9 else dt
+            u = self.u[i] * exp(-a_dt) - gain * v_sx
+            a_dt = speed / p.relaxation_length_y_m * dt
+            gain = -expm1(-a_dt) / a_dt * dt if a_dt > 1e-9 else dt
+            v = self.v[i] * exp(-a_dt) - gain * v_sy
+            self.u[i], self.v[i] = u, v
+            damping = 0.0
+            if speed < p.low_speed_m_s:
+                damping = p.low_speed_damping_s_per_m * 0.5 * (1.0 + math.cos(math.pi * speed
+                                                                               / p.low_speed_m_s))
+            kappa = u / p.relaxation_length_x_m - damping * v_sx
+            tan_alpha = v / p.relaxation_length_y_m - damping * v_sy
+            alpha = atan(tan_alpha)
+            load = lam[i] * fz[i]
+            bx = p.b_x * kappa
+            fx0 = load * p.c_x * atan(bx - p.e_x * (bx - atan(bx)))
+            by = p.b_y * alpha
+            fy0 = load * p.c_y * atan(by - p.e_y * (by - atan(by)))
+            norm = math.hypot(kappa, tan_alpha)
+            if norm > 0.0:
+                fx0 *= abs(kappa) / norm
+                fy0 *= abs(tan_alpha) / norm
+            self.kappa[i], self.alpha_rad[i] = kappa, alpha
+            self.fx_N[i], self.fy_N[i] = fx0, fy0
+            self.rolling_torque_Nm[i] = (-self.rolling_resistance * fz[i] * radius
+                                         * math.tanh(radius * omega[i]
+                                                     / ROLLING_RESISTANCE_FADE_M_S))

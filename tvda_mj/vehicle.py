@@ -1,0 +1,286 @@
+"""The full car (section 4) as a plant: driver inputs in, named channels out.
+
+Each step is split the way MuJoCo allows a callback between the position /
+velocity stages and the force stages (mj_step1, then mj_step2):
+
+1. mj_step1: kinematics, contacts and all position/velocity sensors at t;
+2. `_controls`: steering (Ackermann, eq. 18), main motor and TV motor
+   (eq. 36 response inside the Table 2 envelope; TV torque or speed mode);
+3. `_tire_callback`: each wheel's slip from the MuJoCo state, the tyre model's
+   forces (tvda_mj.tire), applied at the contact point on the wheel body
+   through xfrc_applied; aerodynamic drag at the centre of mass;
+4. mj_step2: actuation, constraint forces (wheel-ground normal forces, gear
+   couplings), integration. Its touch sensors give each wheel's vertical load,
+   which the tyre model uses in the next step (a one-step lag at 1 kHz).
+
+Road adhesion lambda comes from the road (params.road) at each contact point.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import mujoco
+import numpy as np
+
+from . import theory
+from .axle import RPM_PER_RAD_S, AxleProbe, driveline_warnings
+from .model import AXLE_PREFIX, WHEELS, build_vehicle
+from .motor import Motor, SpeedController, envelope_torque_Nm
+from .scenario import Scenario
+from .tire import TireSet
+from .vehicle_theory import G_M_S2, ackermann_angles_rad
+
+KMH_PER_M_S = 3.6
+DEG_PER_RAD = 180.0 / math.pi
+
+WHEEL_CHANNELS = ("slip_ratio", "slip_angle_deg", "fz_N", "fx_N", "fy_N", "speed_rpm")
+
+CHANNELS = (
+    "x_m", "y_m", "yaw_deg", "yaw_rate_deg_s", "speed_kmh", "longitudinal_accel_m_s2",
+    "lateral_accel_m_s2", "front_wheel_angle_deg", "fl_steer_angle_deg", "fr_steer_angle_deg",
+    *(f"{w}_{c}" for w in WHEELS for c in WHEEL_CHANNELS),
+    "main_motor_speed_rpm", "second_axle_speed_rpm", "housing_speed_rpm", "ring_speed_rpm",
+    "tv_motor_speed_rpm", "left_shaft_speed_rpm", "right_shaft_speed_rpm",
+    "main_motor_torque_Nm", "tv_motor_torque_Nm", "main_motor_torque_cmd_Nm",
+    "tv_motor_torque_cmd_Nm", "left_shaft_torque_Nm", "right_shaft_torque_Nm",
+    "shaft_torque_sum_Nm", "shaft_torque_difference_Nm",
+    "main_motor_power_W", "tv_motor_power_W", "main_motor_energy_J", "tv_motor_energy_J",
+    "main_motor_mech_energy_J", "tv_motor_mech_energy_J",
+)
+"""Vehicle telemetry channels after time_s. Slip ratio and slip angle are the
+tyre model's transient slips (equal to eq. 25 and eq. 28-31 in steady state);
+motor energies are electrical (motor + inverter efficiency), the *_mech_* ones
+the shaft work."""
+
+
+class VehiclePlant:
+    """The car of Table 1 with the TVDa, its tyres, motors and TV control."""
+
+    channels = CHANNELS
+
+    def __init__(self, scenario: Scenario):
+        self.scenario = scenario
+        p = self.params = scenario.params
+        dt = scenario.timestep_s
+        self.model = m = build_vehicle(p, dt)
+        self.data = d = mujoco.MjData(m)
+        self.axle = AxleProbe(m, d, AXLE_PREFIX)
+        self.radius_m = p.vehicle.wheel_radius_m
+        sensor = lambda name: m.sensor(name).adr[0]  # noqa: E731
+        self._cg_pos = sensor("vehicle_cg_pos")
+        self._cg_vel = sensor("vehicle_cg_vel")
+        self._quat = sensor("chassis_quat")
+        self._angvel = sensor("chassis_angvel")
+        self._accel = sensor("chassis_accel")
+        self._steer_adr = np.array([sensor("fl_steer_angle"), sensor("fr_steer_angle")])
+        self._center_pos_adr = [sensor(f"{w}_center_pos") for w in WHEELS]
+        self._center_vel_adr = [sensor(f"{w}_center_vel") for w in WHEELS]
+        self._spin_adr = [sensor(f"{w}_spin_speed") for w in WHEELS]
+        self._spin = np.array(self._spin_adr)
+        self._load = np.array([sensor(f"{w}_load") for w in WHEELS])
+        self._center_site = np.array([m.site(f"{w}_center").id for w in WHEELS])
+        self._wheel_body = np.array([m.body(f"{w}_wheel").id for w in WHEELS])
+        self._chassis_body = m.body("chassis").id
+        # xfrc_applied rows written each step: four wheels, then the chassis (drag)
+        self._wrench_bodies = np.array([*self._wheel_body, self._chassis_body])
+        self._wrench = [[0.0] * 6 for _ in range(5)]
+        self._steer_act = np.array([m.actuator("fl_steer").id, m.actuator("fr_steer").id])
+
+        self.tires = TireSet(p.tire_front, p.tire_rear, self.radius_m,
+                             p.vehicle.rolling_resistance_coefficient, dt)
+        self.main_motor = Motor(p.main_motor, dt)
+        self.tv_motor = Motor(p.tv_motor, dt)
+        c = p.control
+        self.tv_speed_mode = c.tv_mode == "speed"
+        self.tv_speed = SpeedController(c.tv_speed_kp_Nm_s_per_rad, c.tv_speed_ki_Nm_per_rad, dt)
+        self._drag_N_per_m2_s2 = (0.5 * p.vehicle.air_density_kg_m3 * p.vehicle.drag_coefficient
+                                  * p.vehicle.frontal_area_m2)
+        zero = lambda t: 0.0  # noqa: E731 - an absent input is held at zero
+        self._inputs = {name: scenario.inputs.get(name, zero) for name in (
+            "main_motor_torque_Nm", "front_wheel_angle_deg", "tv_motor_torque_Nm",
+            "tv_motor_speed_rpm")}
+        self._delta_rad = 0.0
+        self._fz = np.zeros(4)
+        self._yaw_unwrapped = 0.0
+        self._max_speed_kmh = 0.0
+        rows = scenario.steady_window_s / (scenario.log_every_steps * dt)
+        self._path: deque[tuple[float, float, float]] = deque(maxlen=int(rows) + 2)
+        self._set_initial_state(scenario.initial_speed_kmh / KMH_PER_M_S)
+
+    # -- set-up -------------------------------------------------------------------
+
+    def _set_initial_state(self, speed_m_s: float) -> None:
+        """Rolling straight at speed_m_s: every wheel and gear at its kinematic speed."""
+        m, d = self.model, self.data
+        d.qvel[m.joint("chassis").dofadr[0]] = speed_m_s
+        wheel = speed_m_s / self.radius_m
+        for w in WHEELS:
+            d.qvel[m.joint(f"{w}_spin").dofadr[0]] = wheel
+        dl = self.params.driveline
+        n_m = dl.i1 * dl.i2 * wheel
+        speeds = {"left_shaft": wheel, "right_shaft": wheel, "housing": wheel,
+                  "second_axle": dl.i2 * wheel, "main_motor": n_m,
+                  "ring": theory.ring_speed(n_m, dl.i1, dl.i3),
+                  "sun": theory.tv_motor_speed(n_m, 0.0, dl.k, dl.i1, dl.i2, dl.i3)}
+        for joint, value in speeds.items():
+            d.qvel[m.joint(AXLE_PREFIX + joint).dofadr[0]] = value
+        mujoco.mj_forward(m, d)
+        self._fz = d.sensordata[self._load].tolist()
+
+    # -- one step -----------------------------------------------------------------
+
+    def advance(self, t_s: float) -> None:
+        """One step from t_s (see the module docstring)."""
+        m, d = self.model, self.data
+        mujoco.mj_step1(m, d)
+        self._controls(t_s)
+        self._tire_callback()
+        mujoco.mj_step2(m, d)
+        self._fz = d.sensordata[self._load].tolist()
+
+    def finish(self, t_s: float) -> None:
+        """Controls, tyre forces and derived quantities at the final instant, no step."""
+        m, d = self.model, self.data
+        mujoco.mj_step1(m, d)
+        self._controls(t_s)
+        self._tire_callback()
+        mujoco.mj_forward(m, d)
+
+    def _controls(self, t_s: float) -> None:
+        d, p = self.data, self.params
+        self._delta_rad = math.radians(self._inputs["front_wheel_angle_deg"](t_s))
+        d.ctrl[self._steer_act] = ackermann_angles_rad(self._delta_rad, p.vehicle.wheelbase_m,
+                                                       p.vehicle.track_m)
+        main_speed = self.axle.main_motor_speed_rad_s()
+        d.ctrl[self.axle.main_motor_act] = self.main_motor.step(
+            self._inputs["main_motor_torque_Nm"](t_s), main_speed)
+        tv_speed = self.axle.tv_motor_speed_rad_s()
+        if self.tv_speed_mode:
+            target = self._inputs["tv_motor_speed_rpm"](t_s) / RPM_PER_RAD_S
+            command = self.tv_speed.command(target, tv_speed,
+                                            envelope_torque_Nm(p.tv_motor, tv_speed))
+        else:
+            command = self._inputs["tv_motor_torque_Nm"](t_s)
+        d.ctrl[self.axle.tv_motor_act] = self.tv_motor.step(command, tv_speed)
+
+    def _tire_callback(self) -> None:
+        """Tyre forces from the state after mj_step1, applied at the contact points."""
+        d = self.data
+        sd = d.sensordata.tolist()
+        xmat = d.site_xmat[self._center_site].tolist()
+        road = self.params.road
+        vx, vy, heading = [0.0] * 4, [0.0] * 4, [(0.0, 0.0)] * 4
+        lam, omega = [0.0] * 4, [0.0] * 4
+        for i in range(4):
+            hx, hy = xmat[i][0], xmat[i][3]          # wheel frame x axis, in the road plane
+            norm = math.hypot(hx, hy)
+            hx, hy = hx / norm, hy / norm
+            heading[i] = (hx, hy)
+            velx, vely = sd[self._center_vel_adr[i]], sd[self._center_vel_adr[i] + 1]
+            vx[i] = velx * hx + vely * hy
+            vy[i] = -velx * hy + vely * hx
+            y = sd[self._center_pos_adr[i] + 1]
+            lam[i] = road.mu_left if y >= road.split_y_m else road.mu_right
+            omega[i] = sd[self._spin_adr[i]]
+        tires = self.tires
+        tires.update(vx, vy, omega, self._fz, lam)
+        wrench = self._wrench
+        for i in range(4):
+            hx, hy = heading[i]
+            fx, fy = tires.fx_N[i], tires.fy_N[i]
+            force_x, force_y = fx * hx - fy * hy, fx * hy + fy * hx
+            height = sd[self._center_pos_adr[i] + 2]  # contact point on the plane z = 0
+            m_rr = tires.rolling_torque_Nm[i]          # about the spin axis (wheel frame y)
+            row = wrench[i]
+            row[0], row[1], row[2] = force_x, force_y, 0.0
+            row[3] = height * force_y + m_rr * xmat[i][1]
+            row[4] = -height * force_x + m_rr * xmat[i][4]
+            row[5] = m_rr * xmat[i][7]
+        vx_cg, vy_cg = sd[self._cg_vel], sd[self._cg_vel + 1]
+        drag = -self._drag_N_per_m2_s2 * math.hypot(vx_cg, vy_cg)
+        fdx, fdy = drag * vx_cg, drag * vy_cg
+        com = d.xipos[self._chassis_body]
+        ax, ay, az = (sd[self._cg_pos] - com[0], sd[self._cg_pos + 1] - com[1],
+                      sd[self._cg_pos + 2] - com[2])
+        wrench[4] = [fdx, fdy, 0.0, -az * fdy, az * fdx, ax * fdy - ay * fdx]
+        d.xfrc_applied[self._wrench_bodies] = wrench
+
+    # -- measurements -------------------------------------------------------------
+
+    def _yaw_rad(self) -> float:
+        w, x, y, z = self.data.sensordata[self._quat: self._quat + 4]
+        yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+        turns = round((self._yaw_unwrapped - yaw) / (2.0 * math.pi))
+        self._yaw_unwrapped = yaw + 2.0 * math.pi * turns
+        return self._yaw_unwrapped
+
+    def read(self, out: np.ndarray) -> None:
+        """Fill `out` (len(CHANNELS)) with the current channel values."""
+        d = self.data
+        sd = d.sensordata
+        x, y = sd[self._cg_pos], sd[self._cg_pos + 1]
+        vx_w, vy_w = sd[self._cg_vel], sd[self._cg_vel + 1]
+        yaw = self._yaw_rad()
+        cos_y, sin_y = math.cos(yaw), math.sin(yaw)
+        rot = d.xmat[self._chassis_body].reshape(3, 3)
+        acc = rot @ sd[self._accel: self._accel + 3] + np.array([0.0, 0.0, -G_M_S2])
+        speed_kmh = math.hypot(vx_w, vy_w) * KMH_PER_M_S
+        out[0:10] = (x, y, yaw * DEG_PER_RAD, sd[self._angvel + 2] * DEG_PER_RAD, speed_kmh,
+                     cos_y * acc[0] + sin_y * acc[1], -sin_y * acc[0] + cos_y * acc[1],
+                     self._delta_rad * DEG_PER_RAD, *(sd[self._steer_adr] * DEG_PER_RAD))
+        t = self.tires
+        wheel = np.column_stack((t.kappa, np.array(t.alpha_rad) * DEG_PER_RAD, self._fz, t.fx_N,
+                                 t.fy_N, sd[self._spin] * RPM_PER_RAD_S))
+        n = 10 + 4 * len(WHEEL_CHANNELS)
+        out[10:n] = wheel.ravel()
+        t_main, t_tv = self.axle.motor_torques_Nm()
+        t_left, t_right = self.axle.shaft_torques_Nm()
+        mm, tv = self.main_motor, self.tv_motor
+        out[n:n + 7] = self.axle.speeds_rpm()
+        out[n + 7:] = (t_main, t_tv, mm.command_Nm, tv.command_Nm, t_left, t_right,
+                       t_left + t_right, t_left - t_right, mm.mech_power_W, tv.mech_power_W,
+                       mm.elec_energy_J, tv.elec_energy_J, mm.mech_energy_J, tv.mech_energy_J)
+        self._max_speed_kmh = max(self._max_speed_kmh, speed_kmh)
+        self._path.append((d.time, x, y))
+
+    def checkpoint(self, row: dict[str, float]) -> dict[str, float]:
+        """Headline figures at one instant."""
+        keys = ("speed_kmh", "yaw_rate_deg_s", "x_m", "y_m", "lateral_accel_m_s2",
+                "rl_slip_ratio", "rr_slip_ratio", "left_shaft_torque_Nm", "right_shaft_torque_Nm",
+                "tv_motor_torque_Nm", "tv_motor_speed_rpm")
+        return {k: row[k] for k in keys}
+
+    def summary(self, final: dict[str, float]) -> dict[str, float | None]:
+        """Run-level figures for summary.json."""
+        return {
+            "max_speed_kmh": self._max_speed_kmh,
+            "final_speed_kmh": final["speed_kmh"],
+            "final_yaw_rate_deg_s": final["yaw_rate_deg_s"],
+            "turning_radius_m": self.turning_radius_m(),
+            "main_motor_energy_J": final["main_motor_energy_J"],
+            "tv_motor_energy_J": final["tv_motor_energy_J"],
+        }
+
+    def turning_radius_m(self) -> float | None:
+        """Radius of the circle fitted (least squares, Kasa) to the CG path over the
+        last steady_window_s; None when the path there is straight (radius > 10 km)."""
+        path = np.array(self._path)
+        if len(path) < 3:
+            return None
+        window = path[path[:, 0] >= path[-1, 0] - self.scenario.steady_window_s - 1e-9]
+        x, y = window[:, 1], window[:, 2]
+        a = np.column_stack((x, y, np.ones_like(x)))
+        b = x * x + y * y
+        (cx2, cy2, c), *_ = np.linalg.lstsq(a, b, rcond=None)
+        cx, cy = cx2 / 2.0, cy2 / 2.0
+        r2 = c + cx * cx + cy * cy
+        if not r2 > 0:
+            return None
+        radius = math.sqrt(r2)
+        return radius if radius < 1e4 else None
+
+    def warnings(self) -> list[str]:
+        """Static warnings about the set-up (known before the run)."""
+        return driveline_warnings(self.params.driveline)
