@@ -6,6 +6,8 @@
     <w>_upright  slide joint <w>_suspension along the chassis z axis, with the
                  corner's spring (stiffness) and damper (damping); springref is
                  the static preload, so the design pose is static equilibrium;
+                 front and rear anti-roll bars are fixed tendons with stiffness
+                 on the left-right travel difference;
     <w>_knuckle  (front only) hinge <w>_steer about z through the wheel centre,
                  driven by a stiff position actuator to its Ackermann angle;
                  the axis passes through the contact point (no scrub, no trail);
@@ -134,6 +136,19 @@
       </body>
     </body>
   </worldbody>
+
+  <tendon>
+    <!-- Anti-roll bars: a spring on the difference of left and right travel
+         (roll angle phi gives q_left - q_right = b phi; roll stiffness k b^2). -->
+    <fixed name="front_anti_roll_bar" stiffness="10380">
+      <joint joint="fl_suspension" coef="1"/>
+      <joint joint="fr_suspension" coef="-1"/>
+    </fixed>
+    <fixed name="rear_anti_roll_bar" stiffness="11370">
+      <joint joint="rl_suspension" coef="1"/>
+      <joint joint="rr_suspension" coef="-1"/>
+    </fixed>
+  </tendon>
 
   <equality>
     <joint name="left_shaft_coupling" class="vehicle" joint1="rl_spin" joint2="axle/left_shaft" polycoef="0 1 0 0 0"/>

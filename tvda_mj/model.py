@@ -241,6 +241,8 @@ def _set_suspension(root: mjcf.RootElement, params: Params) -> None:
         joint.stiffness = spring[axle]
         joint.damping = damper[axle]
         joint.springref = -sprung_corner_N / spring[axle]
+    root.find("tendon", "front_anti_roll_bar").stiffness = s.front_anti_roll_bar_N_per_m
+    root.find("tendon", "rear_anti_roll_bar").stiffness = s.rear_anti_roll_bar_N_per_m
 
 
 def _balance_chassis(root: mjcf.RootElement, params: Params) -> None:

@@ -228,12 +228,21 @@ class SuspensionParams:
     front and rear ride frequency the roll stiffness splits as the static axle
     loads, which is the split eq. (27) assumes for lateral load transfer.
     Dampers give 0.3 of critical damping: c = 0.6 sqrt(k m).
+    Anti-roll bars bring the roll gradient to 3.5 deg/g (a sporty B-class
+    value): total roll stiffness m g h / 0.0611 rad = 137.8 kN m/rad, of which
+    the springs give (k_f + k_r) b^2 / 2 = 76.4 kN m/rad; the bars add the rest,
+    split front/rear as the static axle loads (L_r : L_f) like the springs.
+    A bar's stiffness is per metre of left-right travel difference: K_roll / b^2.
     """
 
     front_spring_N_per_m: float = param(25700.0, "assumption: 1.4 Hz ride on 333 kg", gt=100, le=1e7)
     rear_spring_N_per_m: float = param(28400.0, "assumption: 1.4 Hz ride on 368 kg", gt=100, le=1e7)
     front_damper_N_s_per_m: float = param(1760.0, "assumption: 0.3 x critical", gt=0.0, le=1e6)
     rear_damper_N_s_per_m: float = param(1940.0, "assumption: 0.3 x critical", gt=0.0, le=1e6)
+    front_anti_roll_bar_N_per_m: float = param(
+        10380.0, "assumption: 29.3 kN m/rad of roll stiffness at b = 1.68 m", ge=0.0, le=1e7)
+    rear_anti_roll_bar_N_per_m: float = param(
+        11370.0, "assumption: 32.1 kN m/rad of roll stiffness at b = 1.68 m", ge=0.0, le=1e7)
 
     def __post_init__(self) -> None:
         check_fields(self, "suspension")

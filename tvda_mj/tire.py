@@ -13,11 +13,23 @@ x along the wheel heading, y to its left, both in the road plane):
   front wheels; here each wheel has its own Ackermann angle.
 
 Pure slip, eq. (26): F_x0 = lambda F_z C_x arctan(B_x s - E_x (B_x s - arctan(B_x s))),
-and the same for F_y0 with alpha. Combined slip, eq. (32): with
-sigma_x = |s/(1+s)|, sigma_y = |tan(alpha)/(1+s)|, F_x = F_x0 sigma_x / sigma and
-F_y = F_y0 sigma_y / sigma, sigma = sqrt(sigma_x^2 + sigma_y^2). The (1+s) cancels
-in these ratios, so they are computed as |s|/sqrt(s^2 + tan^2 alpha), which
-has no singularity at s = -1.
+and the same for F_y0 with alpha. Combined slip, eq. (32): with the
+theoretical slips sigma_x = s/(1+s), sigma_y = tan(alpha)/(1+s) and
+sigma = sqrt(sigma_x^2 + sigma_y^2), F_x = F_x0 sigma_x / sigma and
+F_y = F_y0 sigma_y / sigma. The paper does not say where F_x0 and F_y0 are
+evaluated. Taken at the pure slips s and alpha, the lateral force under any
+drive slip s >> alpha falls to F_y0(alpha) alpha / s, i.e. the cornering
+stiffness vanishes as soon as the wheel drives; the rear-driven car is then
+unstable straight ahead (we tried it: at 60 N m a 1 deg/s yaw disturbance
+grows instead of decaying). We evaluate them, as Pacejka's similarity method
+does (Tire and Vehicle Dynamics, 2012, ch. 4), at the combined slip: in
+eq. (26)'s own variables s_c = sigma (1+s) = sqrt(s^2 + tan^2 alpha) and
+alpha_c = arctan(s_c). Then
+    F_x = F_x0(s_c) s / s_c,    F_y = F_y0(alpha_c) tan(alpha) / s_c,
+which is eq. (26) exactly for pure slip, keeps the cornering and slip
+stiffnesses of eq. (26) for small combined slip, and stays inside the
+friction circle (F_x^2 + F_y^2 <= (lambda F_z)^2). The (1+s) cancels, so there is
+no singularity at s = -1.
 
 Low speed and standstill. Eq. (25) divides by V_x, and the slip-to-force
 map is so stiff at walking speed that an explicit step would chatter. The
@@ -64,26 +76,21 @@ def magic_formula(slip: np.ndarray | float, fz: np.ndarray | float, lam: np.ndar
     return np.multiply(lam, fz) * np.multiply(c, np.arctan(bx - np.multiply(e, bx - np.arctan(bx))))
 
 
-def combined_weights(kappa: np.ndarray | float,
-                     tan_alpha: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
-    """Eq. (32) weights (sigma_x/sigma, sigma_y/sigma); (1, 1) where both slips are zero."""
-    kappa = np.asarray(kappa, dtype=float)
-    tan_alpha = np.asarray(tan_alpha, dtype=float)
-    norm = np.hypot(kappa, tan_alpha)
-    safe = np.where(norm > 0.0, norm, 1.0)
-    wx = np.where(norm > 0.0, np.abs(kappa) / safe, 1.0)
-    wy = np.where(norm > 0.0, np.abs(tan_alpha) / safe, 1.0)
-    return wx, wy
-
-
 def combined_forces(kappa: np.ndarray | float, alpha_rad: np.ndarray | float,
                     fz: np.ndarray | float, lam: np.ndarray | float,
                     p: TireParams) -> tuple[np.ndarray, np.ndarray]:
-    """Eq. (26) and (32): (F_x, F_y) for slip ratio kappa and slip angle alpha."""
-    fx0 = magic_formula(kappa, fz, lam, p.b_x, p.c_x, p.e_x)
-    fy0 = magic_formula(alpha_rad, fz, lam, p.b_y, p.c_y, p.e_y)
-    wx, wy = combined_weights(kappa, np.tan(alpha_rad))
-    return fx0 * wx, fy0 * wy
+    """Eq. (26) and (32): (F_x, F_y) for slip ratio kappa and slip angle alpha.
+
+    The vectorized reference of the model (see the module docstring for where
+    F_x0 and F_y0 are evaluated).
+    """
+    kappa = np.asarray(kappa, dtype=float)
+    tan_alpha = np.tan(np.asarray(alpha_rad, dtype=float))
+    s_c = np.hypot(kappa, tan_alpha)
+    safe = np.where(s_c > 0.0, s_c, 1.0)
+    fx = magic_formula(s_c, fz, lam, p.b_x, p.c_x, p.e_x) * kappa / safe
+    fy = magic_formula(np.arctan(s_c), fz, lam, p.b_y, p.c_y, p.e_y) * tan_alpha / safe
+    return fx, fy
 
 
 def slip_ratio(omega_rad_s: float, wheel_radius_m: float, vx_m_s: float) -> float:
@@ -157,18 +164,16 @@ class TireSet:
                                                                                / p.low_speed_m_s))
             kappa = u / p.relaxation_length_x_m - damping * v_sx
             tan_alpha = v / p.relaxation_length_y_m - damping * v_sy
-            alpha = atan(tan_alpha)
             load = lam[i] * fz[i]
-            bx = p.b_x * kappa
-            fx0 = load * p.c_x * atan(bx - p.e_x * (bx - atan(bx)))
-            by = p.b_y * alpha
-            fy0 = load * p.c_y * atan(by - p.e_y * (by - atan(by)))
-            norm = math.hypot(kappa, tan_alpha)
-            if norm > 0.0:
-                fx0 *= abs(kappa) / norm
-                fy0 *= abs(tan_alpha) / norm
-            self.kappa[i], self.alpha_rad[i] = kappa, alpha
-            self.fx_N[i], self.fy_N[i] = fx0, fy0
+            s_c = math.hypot(kappa, tan_alpha)  # combined slip, eq. (32)
+            fx = fy = 0.0
+            if s_c > 0.0:
+                bx = p.b_x * s_c
+                fx = load * p.c_x * atan(bx - p.e_x * (bx - atan(bx))) * kappa / s_c
+                by = p.b_y * atan(s_c)
+                fy = load * p.c_y * atan(by - p.e_y * (by - atan(by))) * tan_alpha / s_c
+            self.kappa[i], self.alpha_rad[i] = kappa, atan(tan_alpha)
+            self.fx_N[i], self.fy_N[i] = fx, fy
             self.rolling_torque_Nm[i] = (-self.rolling_resistance * fz[i] * radius
                                          * math.tanh(radius * omega[i]
                                                      / ROLLING_RESISTANCE_FADE_M_S))
