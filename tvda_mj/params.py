@@ -315,15 +315,21 @@ class RoadParams:
     """Road adhesion lambda of eq. (26) (section 5.2 uses 0.2 left, 1.0 right).
 
     A scenario sets it in its [road] table: `mu` for both sides, or `mu_left`
-    and `mu_right` for a mu-split. The split runs along the x axis at
-    y = split_y_m: a contact at y >= split_y_m is on the left (low-mu) side.
+    and `mu_right` for a mu-split. With split = "wheel_side" (the paper's
+    set-up: "the road adhesion coefficient of left-side wheels is 0.2, while
+    the right wheels is 1.0") the left wheels always see mu_left; with
+    split = "lane" the split is a line on the road along x at y = split_y_m,
+    and a wheel whose contact is at y >= split_y_m sees mu_left, so a car that
+    drifts across the line changes surface.
     """
 
     mu_left: float = param(1.0, "section 5.2 (left 0.2 on the mu-split); 1.0 dry asphalt",
                            ge=0.0, le=1.5)
     mu_right: float = param(1.0, "section 5.2 (right 1.0)", ge=0.0, le=1.5)
-    split_y_m: float = param(0.0, "lateral position of the mu-split line (the car starts on "
-                             "y = 0)", ge=-100.0, le=100.0)
+    split: str = param("wheel_side", "section 5.2 assigns mu per wheel side; 'lane' puts a "
+                       "split line on the road", choices=("wheel_side", "lane"))
+    split_y_m: float = param(0.0, "lateral position of the mu-split line for split = 'lane' "
+                             "(the car starts on y = 0)", ge=-100.0, le=100.0)
 
     def __post_init__(self) -> None:
         check_fields(self, "road")

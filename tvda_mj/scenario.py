@@ -7,7 +7,7 @@ Layout of a scenario file::
                           steady_window_s (the last four optional)
     [params.<group>]      overrides of tvda_mj.params defaults
     [road]                vehicle only: mu (both sides) or mu_left and mu_right,
-                          split_y_m
+                          split ("wheel_side" or "lane"), split_y_m
     [inputs]              time tables [[t_s, value], ...] named after what they drive
 
 `--set KEY=VALUE` overrides any dotted key with a TOML value before
@@ -291,7 +291,7 @@ def _road_overrides(origin: str, road: Any) -> dict[str, Any]:
     if not isinstance(road, dict):
         raise ScenarioError(f"{origin}: road = {_short(road)}: must be a table with mu or "
                             "mu_left and mu_right")
-    allowed = ("mu", "mu_left", "mu_right", "split_y_m")
+    allowed = ("mu", "mu_left", "mu_right", "split", "split_y_m")
     for key in road:
         if key not in allowed:
             raise ScenarioError(f"{origin}: road.{key} = {_short(road[key])}: unknown key; "

@@ -13,7 +13,8 @@ velocity stages and the force stages (mj_step1, then mj_step2):
    couplings), integration. Its touch sensors give each wheel's vertical load,
    which the tyre model uses in the next step (a one-step lag at 1 kHz).
 
-Road adhesion lambda comes from the road (params.road) at each contact point.
+Road adhesion lambda comes from the road (params.road): per wheel side, or
+from the contact point's side of a split line.
 """
 
 from __future__ import annotations
@@ -94,6 +95,7 @@ class VehiclePlant:
         self.tv_motor = Motor(p.tv_motor, dt)
         c = p.control
         self.tv_speed_mode = c.tv_mode == "speed"
+        self._split_by_lane = p.road.split == "lane"
         self.tv_speed = SpeedController(c.tv_speed_kp_Nm_s_per_rad, c.tv_speed_ki_Nm_per_rad, dt)
         self._drag_N_per_m2_s2 = (0.5 * p.vehicle.air_density_kg_m3 * p.vehicle.drag_coefficient
                                   * p.vehicle.frontal_area_m2)
@@ -181,8 +183,11 @@ class VehiclePlant:
             velx, vely = sd[self._center_vel_adr[i]], sd[self._center_vel_adr[i] + 1]
             vx[i] = velx * hx + vely * hy
             vy[i] = -velx * hy + vely * hx
-            y = sd[self._center_pos_adr[i] + 1]
-            lam[i] = road.mu_left if y >= road.split_y_m else road.mu_right
+            if self._split_by_lane:
+                left = sd[self._center_pos_adr[i] + 1] >= road.split_y_m
+            else:
+                left = i % 2 == 0  # fl, rl
+            lam[i] = road.mu_left if left else road.mu_right
             omega[i] = sd[self._spin_adr[i]]
         tires = self.tires
         tires.update(vx, vy, omega, self._fz, lam)
