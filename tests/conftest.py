@@ -43,3 +43,41 @@ def rel_error():
     def _rel(measured: float, expected: float) -> float:
         return abs(measured - expected) / abs(expected)
     return _rel
+
+
+def vehicle_scenario(*, inputs: dict[str, list] | None = None, road: dict | None = None,
+                     params: dict[str, dict[str, Any]] | None = None, duration_s: float = 5.0,
+                     initial_speed_kmh: float = 0.0, timestep_s: float = 0.001) -> Scenario:
+    """A vehicle scenario built in memory (no file)."""
+    raw = {
+        "scenario": {"name": "test", "model": "vehicle", "duration_s": duration_s,
+                     "timestep_s": timestep_s, "log_rate_hz": 100.0,
+                     "initial_speed_kmh": initial_speed_kmh},
+        "params": params or {},
+        "road": road or {"mu": 1.0},
+        "inputs": inputs or {},
+    }
+    return validate(raw, "<test>")
+
+
+def drive(plant, duration_s: float, every_s: float = 0.01) -> dict[str, np.ndarray]:
+    """Step the plant for duration_s; channels (and time_s) every every_s, as arrays."""
+    dt = plant.scenario.timestep_s
+    n, every = round(duration_s / dt), max(1, round(every_s / dt))
+    rows = []
+    row = np.zeros(len(plant.channels) + 1)
+    for step in range(n + 1):
+        plant.data.time = step * dt
+        if step < n:
+            plant.advance(plant.data.time)
+        else:
+            plant.finish(plant.data.time)
+        assert not plant.data.warning.number.any(), "MuJoCo warning while stepping"
+        if step % every == 0 or step == n:
+            row[0] = step * dt
+            plant.read(row[1:])
+            rows.append(row.copy())
+    table = np.array(rows)
+    out = {"time_s": table[:, 0]}
+    out.update({name: table[:, j + 1] for j, name in enumerate(plant.channels)})
+    return out
