@@ -49,6 +49,12 @@ book) is blended in with a cosine, to damp that spring. The deflection
 equations are integrated exactly over a step for the step's slip velocity
 (unconditionally stable).
 
+A sliding tyre stores no more deflection than it can use: u and v are limited
+to the slips at which eq. (26) gives 99 % of lambda F_z (kappa' = +-1,
+alpha' = +-80 deg; beyond them the force changes by less than 1 %), so a wheel
+that spins or locks at standstill responds at once when its slip reverses
+instead of unwinding a deflection of metres.
+
 Rolling resistance is a torque -f F_z R_w on the wheel, faded in over the
 first few cm/s of rolling speed so it vanishes at rest.
 """
@@ -66,6 +72,12 @@ WHEELS = ("fl", "fr", "rl", "rr")
 
 ROLLING_RESISTANCE_FADE_M_S = 0.05
 """Rolling speed over which the rolling-resistance torque fades in (tanh)."""
+
+KAPPA_LIMIT = 1.0
+"""Largest transient slip ratio the deflection may store (99 % of lambda F_z)."""
+
+TAN_ALPHA_LIMIT = math.tan(math.radians(80.0))
+"""Largest transient slip-angle tangent the deflection may store (99 % of lambda F_z)."""
 
 
 def magic_formula(slip: np.ndarray | float, fz: np.ndarray | float, lam: np.ndarray | float,
@@ -157,6 +169,10 @@ class TireSet:
             a_dt = speed / p.relaxation_length_y_m * dt
             gain = -expm1(-a_dt) / a_dt * dt if a_dt > 1e-9 else dt
             v = self.v[i] * exp(-a_dt) - gain * v_sy
+            u_max = KAPPA_LIMIT * p.relaxation_length_x_m
+            v_max = TAN_ALPHA_LIMIT * p.relaxation_length_y_m
+            u = -u_max if u < -u_max else (u_max if u > u_max else u)
+            v = -v_max if v < -v_max else (v_max if v > v_max else v)
             self.u[i], self.v[i] = u, v
             damping = 0.0
             if speed < p.low_speed_m_s:
