@@ -73,6 +73,10 @@ WHEELS = ("fl", "fr", "rl", "rr")
 ROLLING_RESISTANCE_FADE_M_S = 0.05
 """Rolling speed over which the rolling-resistance torque fades in (tanh)."""
 
+SLIP_SPEED_FLOOR_M_S = 0.5
+"""Denominator floor of the kinematic slips reported beside the transient ones:
+eq. (25) and (30)-(31) divide by |V_x|, undefined at standstill."""
+
 KAPPA_LIMIT = 1.0
 """Largest transient slip ratio the deflection may store (99 % of lambda F_z)."""
 
@@ -134,8 +138,10 @@ class TireSet:
         self.dt = timestep_s
         self.u = [0.0] * 4  # longitudinal deflection, m
         self.v = [0.0] * 4  # lateral deflection, m
-        self.kappa = [0.0] * 4
+        self.kappa = [0.0] * 4  # transient slips, used for the forces
         self.alpha_rad = [0.0] * 4
+        self.slip_ratio = [0.0] * 4  # kinematic slips, eq. (25) and (30)-(31), for reporting
+        self.slip_angle_rad = [0.0] * 4
         self.fx_N = [0.0] * 4
         self.fy_N = [0.0] * 4
         self.rolling_torque_Nm = [0.0] * 4
@@ -189,6 +195,9 @@ class TireSet:
                 by = p.b_y * atan(s_c)
                 fy = load * p.c_y * atan(by - p.e_y * (by - atan(by))) * tan_alpha / s_c
             self.kappa[i], self.alpha_rad[i] = kappa, atan(tan_alpha)
+            floor = speed if speed > SLIP_SPEED_FLOOR_M_S else SLIP_SPEED_FLOOR_M_S
+            self.slip_ratio[i] = -v_sx / floor
+            self.slip_angle_rad[i] = -atan(v_sy / floor)
             self.fx_N[i], self.fy_N[i] = fx, fy
             self.rolling_torque_Nm[i] = (-self.rolling_resistance * fz[i] * radius
                                          * math.tanh(radius * omega[i]

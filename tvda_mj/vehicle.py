@@ -36,7 +36,8 @@ from .vehicle_theory import G_M_S2, ackermann_angles_rad
 KMH_PER_M_S = 3.6
 DEG_PER_RAD = 180.0 / math.pi
 
-WHEEL_CHANNELS = ("slip_ratio", "slip_angle_deg", "fz_N", "fx_N", "fy_N", "speed_rpm")
+WHEEL_CHANNELS = ("slip_ratio", "slip_angle_deg", "fz_N", "fx_N", "fy_N", "speed_rpm",
+                  "transient_slip_ratio", "transient_slip_angle_deg")
 
 CHANNELS = (
     "x_m", "y_m", "yaw_deg", "yaw_rate_deg_s", "speed_kmh", "longitudinal_accel_m_s2",
@@ -50,10 +51,11 @@ CHANNELS = (
     "main_motor_power_W", "tv_motor_power_W", "main_motor_energy_J", "tv_motor_energy_J",
     "main_motor_mech_energy_J", "tv_motor_mech_energy_J",
 )
-"""Vehicle telemetry channels after time_s. Slip ratio and slip angle are the
-tyre model's transient slips (equal to eq. 25 and eq. 28-31 in steady state);
-motor energies are electrical (motor + inverter efficiency), the *_mech_* ones
-the shaft work."""
+"""Vehicle telemetry channels after time_s. <w>_slip_ratio and <w>_slip_angle_deg
+are eq. (25) and (28)-(31) from the wheel's state (|V_x| floored at 0.5 m/s);
+<w>_transient_slip_* are the relaxed slips the tyre forces are computed from
+(equal in steady state). Motor energies are electrical (motor + inverter
+efficiency), the *_mech_* ones the shaft work."""
 
 
 class VehiclePlant:
@@ -236,8 +238,9 @@ class VehiclePlant:
                      cos_y * acc[0] + sin_y * acc[1], -sin_y * acc[0] + cos_y * acc[1],
                      self._delta_rad * DEG_PER_RAD, *(sd[self._steer_adr] * DEG_PER_RAD))
         t = self.tires
-        wheel = np.column_stack((t.kappa, np.array(t.alpha_rad) * DEG_PER_RAD, self._fz, t.fx_N,
-                                 t.fy_N, sd[self._spin] * RPM_PER_RAD_S))
+        wheel = np.column_stack((t.slip_ratio, np.array(t.slip_angle_rad) * DEG_PER_RAD, self._fz,
+                                 t.fx_N, t.fy_N, sd[self._spin] * RPM_PER_RAD_S, t.kappa,
+                                 np.array(t.alpha_rad) * DEG_PER_RAD))
         n = 10 + 4 * len(WHEEL_CHANNELS)
         out[10:n] = wheel.ravel()
         t_main, t_tv = self.axle.motor_torques_Nm()
