@@ -16,10 +16,12 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
+SCENARIOS := speed_principle torque_split steer_tv_minus15 steer_tv_0 steer_tv_plus15 \
+             mu_split_none mu_split_tv_speed mu_split_tv_torque
+
 demo: $(STAMP)
 	$(BIN)/tvda sizing
-	$(BIN)/tvda run scenarios/speed_principle.toml --force
-	$(BIN)/tvda run scenarios/torque_split.toml --force
+	@for s in $(SCENARIOS); do $(BIN)/tvda run scenarios/$$s.toml --force || exit $$?; done
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

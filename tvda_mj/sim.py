@@ -2,7 +2,8 @@
 
 One run: build the plant, then for every step set the inputs at time t,
 advance with mj_step, and hand every log_every_steps-th row to the sinks.
-A MuJoCo warning or a non-finite state stops the run as 'diverged'; Ctrl-C or
+A MuJoCo warning (MuJoCo itself flags NaN, Inf or huge values in the state
+and the accelerations) stops the run as 'diverged'; Ctrl-C or
 SIGTERM stops it as 'interrupted'. Either way everything logged so far is
 flushed and summary.json says what happened.
 """
@@ -82,10 +83,7 @@ def write_json_atomic(path: Path, obj: Any) -> None:
     os.replace(tmp, path)
 
 
-def _warning_text(data: mujoco.MjData) -> str | None:
-    counts = data.warning.number
-    if not counts.any():
-        return None
+def _warning_text(counts: np.ndarray) -> str:
     names = [mujoco.mjtWarning(i).name for i in np.flatnonzero(counts)]
     return "MuJoCo warning " + ", ".join(names)
 
@@ -132,6 +130,7 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
 
     previous = signal.signal(signal.SIGTERM, _raise_stop) \
         if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL else None
+    warning_counts = data.warning.number  # a live view: MuJoCo's own NaN/Inf/instability checks
     wall0 = time.perf_counter()
     step = 0
     try:
@@ -141,11 +140,9 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
                 plant.advance(data.time)
             else:
                 plant.finish(data.time)  # sensors and forces of the final state
-            problem = _warning_text(data)
-            if problem is None and not np.isfinite(data.qvel).all():
-                problem = "non-finite joint velocity"
-            if problem is not None:
-                status, message = "diverged", f"diverged at t = {step * dt:.6g} s: {problem}"
+            if warning_counts.any():
+                status = "diverged"
+                message = f"diverged at t = {step * dt:.6g} s: {_warning_text(warning_counts)}"
                 break
             emit(step)
             if step % 500 == 0:
