@@ -26,7 +26,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 from dm_control import mjcf  # noqa: E402
 
-from .params import DrivelineParams, ParameterError, Params  # noqa: E402
+from .params import G_M_S2, DrivelineParams, ParameterError, Params  # noqa: E402
 
 MJCF_DIR = Path(__file__).resolve().parent.parent / "mjcf"
 AXLE_XML = MJCF_DIR / "axle.xml"
@@ -230,13 +230,13 @@ def _set_suspension(root: mjcf.RootElement, params: Params) -> None:
     """Springs, dampers and the preload that makes the design pose static equilibrium."""
     v, s = params.vehicle, params.suspension
     length = v.wheelbase_m
-    static = {"f": v.mass_kg * 9.81 * v.cg_to_rear_axle_m / (2 * length),
-              "r": v.mass_kg * 9.81 * v.cg_to_front_axle_m / (2 * length)}
+    static = {"f": v.mass_kg * G_M_S2 * v.cg_to_rear_axle_m / (2 * length),
+              "r": v.mass_kg * G_M_S2 * v.cg_to_front_axle_m / (2 * length)}
     spring = {"f": s.front_spring_N_per_m, "r": s.rear_spring_N_per_m}
     damper = {"f": s.front_damper_N_s_per_m, "r": s.rear_damper_N_s_per_m}
     for w in WHEELS:
         axle = w[0]
-        sprung_corner_N = static[axle] - v.unsprung_mass_per_corner_kg * 9.81
+        sprung_corner_N = static[axle] - v.unsprung_mass_per_corner_kg * G_M_S2
         joint = root.find("joint", f"{w}_suspension")
         joint.stiffness = spring[axle]
         joint.damping = damper[axle]

@@ -17,6 +17,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 
+G_M_S2 = 9.81
+"""Gravitational acceleration g, m/s^2 (the value of the paper's source [26])."""
+
+
 class ParameterError(ValueError):
     """A parameter outside its allowed range or of the wrong type."""
 

@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass
 
 from . import theory
-from .params import Params, VehicleParams
+from .params import G_M_S2, Params, VehicleParams
 
 __all__ = [
     "G_M_S2", "Requirement", "aero_constant", "grade_angle_rad",
@@ -30,9 +30,6 @@ __all__ = [
     "tv_peak_speed_attainable_rpm", "power_at_kW", "verdict", "size_motors",
     "format_report",
 ]
-
-G_M_S2 = 9.81
-"""Gravitational acceleration g (m/s^2), the value of the paper's source [26]."""
 
 _KMH_PER_M_S = 3.6
 """km/h per m/s."""

@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import math
 
-G_M_S2 = 9.81
-"""Gravitational acceleration used throughout (the paper's g)."""
+from .params import G_M_S2
+
+__all__ = ["G_M_S2", "ackermann_angles_rad", "ackermann_wheel_speeds",
+           "quasi_static_wheel_loads_N", "understeer_gradient_s2_per_m", "bicycle_yaw_rate_rad_s"]
 
 
 def ackermann_angles_rad(delta_rad: float, wheelbase_m: float, track_m: float) -> tuple[float, float]:
