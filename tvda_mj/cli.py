@@ -1,7 +1,8 @@
-"""The `tvda` command line: run, list, sizing.
+"""The `tvda` command line: run, check, list, sizing.
 
-Exit codes: 0 done, 2 bad input (one line on stderr, nothing written),
-3 the simulation diverged, 130 interrupted. Outputs of a stopped run are kept.
+Exit codes: 0 done, 1 an unexpected error during the run, 2 bad input (one
+line on stderr, nothing written), 3 the simulation diverged, 130 interrupted.
+Outputs of a stopped run are kept; summary.json says which it was.
 """
 
 from __future__ import annotations
@@ -38,6 +39,10 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--no-rrd", action="store_true", help="do not write recording.rrd")
     r.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="show progress (default: when stderr is a terminal)")
+    ck = sub.add_parser("check", help="validate a scenario and build its model, without running")
+    ck.add_argument("scenario", help="scenario TOML file")
+    ck.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a dotted key with a TOML value")
     ls = sub.add_parser("list", help="list the scenarios of a directory")
     ls.add_argument("directory", nargs="?", default=str(DEFAULT_SCENARIO_DIR))
     sz = sub.add_parser("sizing", help="motor sizing of section 3 beside Table 2")
@@ -63,6 +68,20 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if result.status != "ok":
         print(f"tvda: {s['message']}", file=sys.stderr)
     return result.exit_code
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from .sim import make_plant
+
+    scenario = load_scenario(args.scenario, args.set)
+    plant = make_plant(scenario)
+    print(f"{args.scenario}: ok: {scenario.name!r}, model {scenario.model!r}, "
+          f"{scenario.duration_s:g} s in {scenario.n_steps} steps of {scenario.timestep_s:g} s, "
+          f"{len(plant.channels)} channels at {1.0 / (scenario.log_every_steps * scenario.timestep_s):g} Hz, "
+          f"inputs: {', '.join(scenario.inputs) or 'none'}")
+    for w in plant.warnings():
+        print(f"warning: {w}", file=sys.stderr)
+    return 0
 
 
 def _format_checkpoint(cp: dict) -> str:
@@ -107,7 +126,7 @@ def _cmd_sizing(args: argparse.Namespace) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the `tvda` console script."""
     args = _parser().parse_args(argv)
-    handlers = {"run": _cmd_run, "list": _cmd_list, "sizing": _cmd_sizing}
+    handlers = {"run": _cmd_run, "check": _cmd_check, "list": _cmd_list, "sizing": _cmd_sizing}
     try:
         return handlers[args.command](args)
     except (ScenarioError, ParameterError) as err:

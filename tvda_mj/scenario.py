@@ -55,6 +55,9 @@ SPEED_INPUTS = ("left_shaft_speed_rpm", "right_shaft_speed_rpm")
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 _KEY_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
 MAX_TIMESTEP_S = 0.01
+"""Largest timestep accepted: the car and the bench run stably up to here (the
+gear couplings' softness scales with the step); beyond it the tyre deflection
+and steering modes are no longer resolved."""
 MAX_DURATION_S = 3600.0
 
 

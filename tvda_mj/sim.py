@@ -15,6 +15,7 @@ import os
 import shutil
 import signal
 import time
+import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -22,6 +23,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from .params import ParameterError
 from .progress import Progress
 from .rig import RigPlant
 from .vehicle import VehiclePlant
@@ -31,7 +33,7 @@ from .telemetry import CsvSink, RerunSink
 PLANTS = {"rig": RigPlant, "vehicle": VehiclePlant}
 """scenario.model -> plant class."""
 
-EXIT_OK, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 2, 3, 130
+EXIT_OK, EXIT_ERROR, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 
 class _Stop(Exception):
@@ -88,13 +90,27 @@ def _warning_text(counts: np.ndarray) -> str:
     return "MuJoCo warning " + ", ".join(names)
 
 
+def make_plant(scenario: Scenario):
+    """Build the scenario's plant (compiles the MuJoCo model).
+
+    Raises:
+        ScenarioError: for parameters that only the model build can judge
+            (e.g. a car too light for its wheels and axle), naming the file.
+    """
+    try:
+        return PLANTS[scenario.model](scenario)
+    except ParameterError as err:
+        raise ScenarioError(f"{scenario.source}: params.{err}") from None
+
+
 def run(scenario: Scenario, options: RunOptions) -> RunResult:
     """Simulate a scenario and write telemetry.csv, summary.json, params.json, recording.rrd.
 
     Raises:
-        ScenarioError: for an existing run directory without --force.
+        ScenarioError: for bad parameters or an existing run directory without --force;
+            nothing is written then.
     """
-    plant = PLANTS[scenario.model](scenario)
+    plant = make_plant(scenario)
     run_dir = prepare_run_dir(scenario, options)
     write_json_atomic(run_dir / "params.json", scenario.to_dict())
     columns = ("time_s",) + tuple(plant.channels)
@@ -110,7 +126,7 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
     row = np.zeros(len(columns))
     lo = np.full(len(columns), np.inf)
     hi = np.full(len(columns), -np.inf)
-    status, message = "ok", ""
+    status, message, error_trace = "ok", "", None
     progress = Progress(scenario.name, scenario.duration_s, enabled=options.progress)
 
     def emit(step: int) -> None:
@@ -149,6 +165,10 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
                 progress.update(step * dt)
     except (KeyboardInterrupt, _Stop):
         status, message = "interrupted", f"interrupted at t = {step * dt:.6g} s"
+    except Exception as err:  # noqa: BLE001 - keep what was logged, say what happened
+        status = "error"
+        message = f"error at t = {step * dt:.6g} s: {type(err).__name__}: {err}"
+        error_trace = traceback.format_exc()
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
@@ -176,8 +196,11 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
         "channel_min": {c: float(v) for c, v in zip(columns, lo)},
         "channel_max": {c: float(v) for c, v in zip(columns, hi)},
     }
+    if error_trace is not None:
+        summary["traceback"] = error_trace
     write_json_atomic(run_dir / "summary.json", summary)
-    code = {"ok": EXIT_OK, "diverged": EXIT_DIVERGED, "interrupted": EXIT_INTERRUPTED}[status]
+    code = {"ok": EXIT_OK, "error": EXIT_ERROR, "diverged": EXIT_DIVERGED,
+            "interrupted": EXIT_INTERRUPTED}[status]
     return RunResult(status=status, exit_code=code, run_dir=run_dir, summary=summary)
 
 

@@ -29,11 +29,14 @@ from . import theory
 from .axle import RPM_PER_RAD_S, AxleProbe, driveline_warnings
 from .model import AXLE_PREFIX, WHEELS, build_vehicle
 from .motor import Motor, SpeedController, envelope_torque_Nm
-from .scenario import Scenario
+from .scenario import Scenario, ScenarioError
 from .tire import TireSet
 from .vehicle_theory import G_M_S2, ackermann_angles_rad
 
 KMH_PER_M_S = 3.6
+
+ACCURATE_TIMESTEP_S = 0.005
+"""Largest timestep whose paper-scenario results stay within 0.05 % of 1 ms ones."""
 DEG_PER_RAD = 180.0 / math.pi
 
 WHEEL_CHANNELS = ("slip_ratio", "slip_angle_deg", "fz_N", "fx_N", "fy_N", "speed_rpm",
@@ -58,6 +61,41 @@ are eq. (25) and (28)-(31) from the wheel's state (|V_x| floored at 0.5 m/s);
 efficiency), the *_mech_* ones the shaft work."""
 
 
+def tyre_mode_rad_s(params) -> float:
+    """Angular frequency of the stiffest tyre mode: the transient-slip deflection spring
+    (slip stiffness C B lambda F_z over the relaxation length) on a front wheel's spin
+    inertia, at mu 1.5 and the static front load."""
+    v = params.vehicle
+    fz = v.mass_kg * G_M_S2 * v.cg_to_rear_axle_m / (2.0 * v.wheelbase_m)
+    t = params.tire_front
+    stiffness = 1.5 * fz * t.c_x * t.b_x / t.relaxation_length_x_m * v.wheel_radius_m ** 2
+    return math.sqrt(stiffness / v.wheel_inertia_kg_m2)
+
+
+def check_spring_timestep(scenario: Scenario) -> None:
+    """Refuse a timestep the suspension springs cannot be integrated with.
+
+    MuJoCo integrates joint stiffness explicitly (implicitfast makes only the
+    damping implicit): a spring k on the unsprung mass m is stable for
+    dt < 2 / sqrt(k / m); we ask for half that.
+
+    Raises:
+        ScenarioError: naming the spring, the timestep and the limit.
+    """
+    p = scenario.params
+    m_u = p.vehicle.unsprung_mass_per_corner_kg
+    for axle in ("front", "rear"):
+        k = getattr(p.suspension, f"{axle}_spring_N_per_m") + 2.0 * getattr(
+            p.suspension, f"{axle}_anti_roll_bar_N_per_m")
+        limit = 1.0 / math.sqrt(k / m_u)
+        if scenario.timestep_s > limit:
+            raise ScenarioError(
+                f"{scenario.source}: scenario.timestep_s = {scenario.timestep_s:g}: must be <= "
+                f"{limit:.3g} s with params.suspension.{axle}_spring_N_per_m = "
+                f"{getattr(p.suspension, f'{axle}_spring_N_per_m'):g} on "
+                f"{m_u:g} kg unsprung (explicit spring: dt < 2/omega, halved for margin)")
+
+
 class VehiclePlant:
     """The car of Table 1 with the TVDa, its tyres, motors and TV control."""
 
@@ -67,6 +105,7 @@ class VehiclePlant:
         self.scenario = scenario
         p = self.params = scenario.params
         dt = scenario.timestep_s
+        check_spring_timestep(scenario)
         self.model = m = build_vehicle(p, dt)
         self.data = d = mujoco.MjData(m)
         self.axle = AxleProbe(m, d, AXLE_PREFIX)
@@ -291,4 +330,12 @@ class VehiclePlant:
 
     def warnings(self) -> list[str]:
         """Static warnings about the set-up (known before the run)."""
-        return driveline_warnings(self.params.driveline)
+        out = driveline_warnings(self.params.driveline)
+        dt = self.scenario.timestep_s
+        omega = tyre_mode_rad_s(self.params)
+        if dt > ACCURATE_TIMESTEP_S or omega * dt > 2.0:
+            out.append(f"scenario.timestep_s = {dt:g}: the tyre deflection on the wheel inertia "
+                       f"has a {omega / (2 * math.pi):.0f} Hz mode, coupled explicitly; it is "
+                       f"resolved below {min(ACCURATE_TIMESTEP_S, 2.0 / omega):.3g} s (the default "
+                       "car stays stable to 0.01 s, but results drift: 0.4 % in speed at 0.01 s)")
+        return out

@@ -1,0 +1,175 @@
+"""Runs either give honest results or a clear reason why not, and keep what they had.
+
+Divergence, interruption (real signals to a real `tvda run`), determinism, and
+property tests of the scenario loader and --set parsing.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rerun.chunk
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from tvda_mj import sim
+from tvda_mj.scenario import Scenario, ScenarioError, load_scenario, parse_set, validate
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def test_divergence_stops_the_run_and_keeps_the_telemetry(tmp_path, monkeypatch):
+    """A state that turns NaN at t = 0.05 s: status 'diverged', exit code 3, the message names
+    the time and MuJoCo's warning, and every row before it is on disk."""
+    scenario = load_scenario(REPO / "scenarios/torque_split.toml")
+    real_make = sim.make_plant
+
+    def poisoned(sc):
+        plant = real_make(sc)
+        advance = plant.advance
+
+        def advance_then_poison(t):
+            advance(t)
+            if abs(t - 0.05) < 1e-9:
+                plant.data.qvel[0] = float("nan")
+        plant.advance = advance_then_poison
+        return plant
+
+    monkeypatch.setattr(sim, "make_plant", poisoned)
+    result = sim.run(scenario, sim.RunOptions(out_dir=tmp_path, rerun=True, progress=False))
+    assert (result.status, result.exit_code) == ("diverged", sim.EXIT_DIVERGED)
+    summary = json.loads((result.run_dir / "summary.json").read_text())
+    assert summary["status"] == "diverged"
+    assert "t = 0.051" in summary["message"] and "mjWARN_BADQVEL" in summary["message"]
+    times = np.genfromtxt(result.run_dir / "telemetry.csv", delimiter=",", names=True)["time_s"]
+    assert times[-1] == pytest.approx(0.05) and np.all(np.diff(times) > 0)
+    assert (result.run_dir / "recording.rrd").stat().st_size > 0
+
+
+def start_long_run(out: Path) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "tvda_mj", "run", str(REPO / "scenarios/steer_tv_0.toml"),
+         "--out", str(out), "--set", "scenario.duration_s=600", "--set",
+         "scenario.summary_times_s=[600]"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+@pytest.mark.parametrize("sig,code", [(signal.SIGINT, 130), (signal.SIGTERM, 130)])
+def test_signal_ends_a_run_within_a_second_keeping_its_outputs(tmp_path, sig, code):
+    """SIGINT / SIGTERM to a running `tvda run`: it exits within 1 s with code 130, no
+    traceback, summary.json says 'interrupted', telemetry.csv and recording.rrd read back."""
+    proc = start_long_run(tmp_path)
+    csv_path = tmp_path / "steer_tv_0" / "telemetry.csv"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and (not csv_path.exists() or csv_path.stat().st_size < 4096):
+        time.sleep(0.05)
+    time.sleep(0.5)
+    sent = time.monotonic()
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=30)
+    assert time.monotonic() - sent < 1.0
+    assert proc.returncode == code
+    assert "Traceback" not in err
+    summary = json.loads((tmp_path / "steer_tv_0" / "summary.json").read_text())
+    assert summary["status"] == "interrupted"
+    with open(csv_path) as f:
+        rows = list(csv.reader(f))
+    assert len(rows) > 10 and all(len(r) == len(rows[0]) for r in rows)
+    chunks = list(rerun.chunk.RrdReader(tmp_path / "steer_tv_0" / "recording.rrd").stream())
+    assert any(c.entity_path == "/telemetry/speed_kmh" for c in chunks)
+
+
+@pytest.mark.parametrize("name,overrides", [
+    ("torque_split", ["scenario.duration_s=1.0", "scenario.summary_times_s=[1.0]"]),
+    ("mu_split_tv_speed", ["scenario.duration_s=1.5", "scenario.summary_times_s=[1.5]"]),
+])
+def test_same_inputs_give_byte_identical_telemetry(tmp_path, name, overrides):
+    """Two runs of the same scenario and overrides write the same telemetry.csv, byte for byte."""
+    scenario = load_scenario(REPO / f"scenarios/{name}.toml", overrides)
+    texts = []
+    for i in range(2):
+        result = sim.run(scenario, sim.RunOptions(out_dir=tmp_path / str(i), rerun=False,
+                                                  progress=False))
+        texts.append((result.run_dir / "telemetry.csv").read_bytes())
+    assert texts[0] == texts[1]
+
+
+def test_json_outputs_are_written_atomically(tmp_path):
+    """write_json_atomic replaces the file in one rename and leaves no temporary file."""
+    path = tmp_path / "summary.json"
+    sim.write_json_atomic(path, {"a": 1})
+    sim.write_json_atomic(path, {"a": 2})
+    assert json.loads(path.read_text()) == {"a": 2}
+    assert [p.name for p in tmp_path.iterdir()] == ["summary.json"]
+
+
+# -- property tests: whatever the input, a Scenario or a clean ScenarioError ----------------
+
+KEYS = ["scenario.name", "scenario.model", "scenario.duration_s", "scenario.timestep_s",
+        "scenario.log_rate_hz", "scenario.summary_times_s", "scenario.initial_speed_kmh",
+        "params.driveline.k", "params.driveline.i3", "params.vehicle.mass_kg",
+        "params.rig.shaft_mode", "params.control.tv_mode", "road.mu", "road.mu_left",
+        "inputs.main_motor_torque_Nm", "inputs.tv_motor_torque_Nm", "inputs.left_shaft_speed_rpm",
+        "params", "inputs", "road", "scenario", "bogus.key", "params.bogus.k"]
+
+toml_values = st.recursive(
+    st.one_of(st.integers(-10**6, 10**6), st.floats(allow_nan=True, allow_infinity=True),
+              st.booleans(), st.text(max_size=8)),
+    lambda children: st.lists(children, max_size=4) | st.dictionaries(
+        st.text(min_size=1, max_size=6), children, max_size=3),
+    max_leaves=10)
+
+BASE = {"scenario": {"name": "p", "model": "rig", "duration_s": 0.1, "timestep_s": 0.001,
+                     "log_rate_hz": 100.0}}
+
+
+def _set(raw: dict, key: str, value) -> None:
+    node = raw
+    parts = key.split(".")
+    for part in parts[:-1]:
+        node = node.setdefault(part, {}) if isinstance(node.get(part, {}), dict) else {}
+    node[parts[-1]] = value
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.tuples(st.sampled_from(KEYS), toml_values), max_size=4))
+def test_validate_gives_a_scenario_or_a_clean_error(changes):
+    """Any mix of keys and values: validate returns a Scenario or raises a one-line ScenarioError."""
+    raw = json.loads(json.dumps(BASE))
+    for key, value in changes:
+        _set(raw, key, value)
+    try:
+        assert isinstance(validate(raw, "<prop>"), Scenario)
+    except ScenarioError as err:
+        assert "\n" not in str(err) and str(err).startswith("<prop>")
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.text(max_size=40))
+def test_parse_set_gives_a_pair_or_a_clean_error(text):
+    """Any --set text: a (key, value) pair or a one-line ScenarioError."""
+    try:
+        key, _ = parse_set(text)
+        assert key and "=" not in key
+    except ScenarioError as err:
+        assert "\n" not in str(err)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.text(max_size=200))
+def test_load_scenario_of_any_file_gives_a_scenario_or_a_clean_error(tmp_path, text):
+    """Any file content: a Scenario or a one-line ScenarioError naming the file."""
+    path = tmp_path / "any.toml"
+    path.write_text(text, encoding="utf-8")
+    try:
+        load_scenario(path)
+    except ScenarioError as err:
+        assert "\n" not in str(err) and str(path) in str(err)
