@@ -6,7 +6,10 @@
 -->
 <mujoco model="tvda_scene">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.001" integrator="implicitfast" solver="Newton" iterations="100" tolerance="1e-10"/>
+  <option timestep="0.001" integrator="implicitfast" solver="Newton" iterations="100" tolerance="1e-10">
+    <!-- kinetic and potential energy, for the energy balance of tvda_mj/energy.py -->
+    <flag energy="enable"/>
+  </option>
 
   <visual>
     <headlight diffuse="0.6 0.6 0.6" ambient="0.3 0.3 0.3" specular="0 0 0"/>

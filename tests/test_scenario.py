@@ -125,3 +125,14 @@ def test_missing_required_key_is_named(tmp_path):
     """Without scenario.timestep_s the error names it."""
     with pytest.raises(ScenarioError, match="scenario.timestep_s: missing"):
         load_scenario(write(tmp_path, MINIMAL.replace("timestep_s = 0.001\n", "")))
+
+
+def test_time_table_equals_numpy_interp():
+    """The per-step evaluation gives numpy.interp's values on and between the points."""
+    import numpy as np
+
+    rows = [[0.0, 1.0], [0.5, -2.0], [1.25, 3.5], [4.0, 3.5], [4.01, 10.0]]
+    table = TimeTable.from_rows(rows)
+    t = np.linspace(-1.0, 5.0, 2001)
+    expected = np.interp(t, [r[0] for r in rows], [r[1] for r in rows])
+    assert np.allclose([table(x) for x in t], expected, rtol=1e-15, atol=1e-15)

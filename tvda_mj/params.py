@@ -300,11 +300,18 @@ def front_tire_default() -> TireParams:
 
 @dataclass(frozen=True, kw_only=True)
 class ControlParams:
-    """TV motor control mode (section 5.2) and its speed loop."""
+    """TV motor control mode (section 5.2), its speed loop, and how a requested
+    left/right wheel-torque difference is made (section 5.3: TVDa or ESC)."""
 
     tv_mode: str = param("torque", "'torque': follow inputs.tv_motor_torque_Nm (0 = off); "
                          "'speed': PI-hold inputs.tv_motor_speed_rpm (0 = lock)",
                          choices=("torque", "speed"))
+    yaw_mode: str = param(
+        "direct", "'direct': the TV motor follows its own inputs (tv_mode); 'tvda': "
+        "inputs.wheel_torque_difference_Nm (T_left - T_right at the rear wheels) is made by the "
+        "TV motor, T_tv = dT/(1+k) (eq. 11); 'esc': it is made by braking the rear wheel of one "
+        "side (the side the difference is taken from), TV motor off",
+        choices=("direct", "tvda", "esc"))
     tv_speed_kp_Nm_s_per_rad: float = param(
         12.0, "assumption: proportional gain of the TV speed loop", ge=0.0, le=1e5)
     tv_speed_ki_Nm_per_rad: float = param(
@@ -312,6 +319,20 @@ class ControlParams:
 
     def __post_init__(self) -> None:
         check_fields(self, "control")
+
+
+@dataclass(frozen=True, kw_only=True)
+class BrakeParams:
+    """Friction brakes at every wheel (section 5.3), not in the paper's tables."""
+
+    max_torque_front_Nm: float = param(
+        2000.0, "assumption: front disc brake; 1 g needs ~1400 N m per front wheel at 60 % of "
+        "the load on the front axle", gt=0.0, le=20000.0)
+    max_torque_rear_Nm: float = param(
+        1200.0, "assumption: rear disc brake", gt=0.0, le=20000.0)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "brakes")
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -393,6 +414,7 @@ class Params:
     tire_rear: TireParams = field(default_factory=TireParams)
     control: ControlParams = field(default_factory=ControlParams)
     road: RoadParams = field(default_factory=RoadParams)
+    brakes: BrakeParams = field(default_factory=BrakeParams)
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
         """Every effective parameter, defaults included (for params.json)."""

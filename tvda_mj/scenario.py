@@ -46,6 +46,8 @@ INPUTS: dict[str, dict[str, str]] = {
         "front_wheel_angle_deg": "mean front wheel angle, > 0 left (Ackermann per wheel, eq. 18)",
         "tv_motor_torque_Nm": "TV motor torque command (params.control.tv_mode = 'torque')",
         "tv_motor_speed_rpm": "TV motor speed target (tv_mode = 'speed'; 0 locks the TV motor)",
+        "wheel_torque_difference_Nm": "requested T_left - T_right at the rear wheels "
+                                      "(params.control.yaw_mode = 'tvda' or 'esc')",
     },
 }
 """Input time tables each model accepts, with what they drive."""
@@ -272,10 +274,18 @@ def validate(raw: dict[str, Any], origin: str, overrides: tuple[str, ...] = ()) 
         except TableError as err:
             raise ScenarioError(f"{origin}: inputs.{key} = {_short(rows)}: {err}") from None
     if model == "vehicle":
-        unused = "tv_motor_speed_rpm" if params.control.tv_mode == "torque" else "tv_motor_torque_Nm"
-        if unused in inputs:
-            raise ScenarioError(f"{origin}: inputs.{unused} = {_short(inputs_raw[unused])}: not "
-                                f"used with params.control.tv_mode = {params.control.tv_mode!r}")
+        control = params.control
+        if control.yaw_mode == "direct":
+            unused = ["wheel_torque_difference_Nm",
+                      "tv_motor_speed_rpm" if control.tv_mode == "torque" else "tv_motor_torque_Nm"]
+            why = f"params.control.tv_mode = {control.tv_mode!r} and yaw_mode = 'direct'"
+        else:
+            unused = ["tv_motor_torque_Nm", "tv_motor_speed_rpm"]
+            why = f"params.control.yaw_mode = {control.yaw_mode!r} (use wheel_torque_difference_Nm)"
+        for key in unused:
+            if key in inputs:
+                raise ScenarioError(f"{origin}: inputs.{key} = {_short(inputs_raw[key])}: not "
+                                    f"used with {why}")
     if model == "rig" and params.rig.shaft_mode == "held":
         for key in SPEED_INPUTS:
             if key in inputs:

@@ -7,8 +7,9 @@ as two close points (e.g. [2.99, 0], [3.0, 20]).
 
 from __future__ import annotations
 
+import bisect
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -24,6 +25,13 @@ class TimeTable:
 
     times_s: np.ndarray
     values: np.ndarray
+    _t: list[float] = field(init=False, repr=False)
+    _v: list[float] = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        # plain lists: evaluated every simulation step, where numpy's call overhead dominates
+        object.__setattr__(self, "_t", [float(x) for x in self.times_s])
+        object.__setattr__(self, "_v", [float(x) for x in self.values])
 
     @classmethod
     def from_rows(cls, rows: Any) -> "TimeTable":
@@ -52,8 +60,15 @@ class TimeTable:
         return cls(np.array(times), np.array(values))
 
     def __call__(self, t_s: float) -> float:
-        """The value at time t_s."""
-        return float(np.interp(t_s, self.times_s, self.values))
+        """The value at time t_s (the same as numpy.interp on the table)."""
+        t, v = self._t, self._v
+        if t_s <= t[0]:
+            return v[0]
+        if t_s >= t[-1]:
+            return v[-1]
+        i = bisect.bisect_right(t, t_s)
+        t0, t1 = t[i - 1], t[i]
+        return v[i - 1] + (v[i] - v[i - 1]) * (t_s - t0) / (t1 - t0)
 
     def to_rows(self) -> list[list[float]]:
         """The table as [[t_s, value], ...] (for params.json)."""

@@ -27,6 +27,7 @@ import numpy as np
 
 from . import theory
 from .axle import RPM_PER_RAD_S, AxleProbe, driveline_warnings
+from .energy import EnergyLedger
 from .model import AXLE_PREFIX, WHEELS, build_vehicle
 from .motor import Motor, SpeedController, envelope_torque_Nm
 from .scenario import Scenario, ScenarioError
@@ -40,7 +41,7 @@ ACCURATE_TIMESTEP_S = 0.005
 DEG_PER_RAD = 180.0 / math.pi
 
 WHEEL_CHANNELS = ("slip_ratio", "slip_angle_deg", "fz_N", "fx_N", "fy_N", "speed_rpm",
-                  "transient_slip_ratio", "transient_slip_angle_deg")
+                  "transient_slip_ratio", "transient_slip_angle_deg", "brake_torque_Nm")
 
 CHANNELS = (
     "x_m", "y_m", "yaw_deg", "yaw_rate_deg_s", "speed_kmh", "longitudinal_accel_m_s2",
@@ -52,7 +53,7 @@ CHANNELS = (
     "tv_motor_torque_cmd_Nm", "left_shaft_torque_Nm", "right_shaft_torque_Nm",
     "shaft_torque_sum_Nm", "shaft_torque_difference_Nm",
     "main_motor_power_W", "tv_motor_power_W", "main_motor_energy_J", "tv_motor_energy_J",
-    "main_motor_mech_energy_J", "tv_motor_mech_energy_J",
+    "main_motor_mech_energy_J", "tv_motor_mech_energy_J", "brake_energy_J",
 )
 """Vehicle telemetry channels after time_s. <w>_slip_ratio and <w>_slip_angle_deg
 are eq. (25) and (28)-(31) from the wheel's state (|V_x| floored at 0.5 m/s);
@@ -137,13 +138,23 @@ class VehiclePlant:
         c = p.control
         self.tv_speed_mode = c.tv_mode == "speed"
         self._split_by_lane = p.road.split == "lane"
+        self.yaw_mode = c.yaw_mode
+        self._spin_dof = np.array([m.joint(f"{w}_spin").dofadr[0] for w in WHEELS])
+        self._brake_max = [p.brakes.max_torque_front_Nm] * 2 + [p.brakes.max_torque_rear_Nm] * 2
+        self.brake_cmd_Nm = [0.0] * 4
+        self.brake_torque_Nm = [0.0] * 4  # acting (friction-loss rows), magnitude
+        self.energy = EnergyLedger(dt)
+        self._steer_dof = np.array([m.joint("fl_steer").dofadr[0], m.joint("fr_steer").dofadr[0]])
+        self._damping = m.dof_damping.copy()
+        self._qvel0 = np.zeros(m.nv)
+        self._p_tyre = self._p_roll = self._p_drag = 0.0
         self.tv_speed = SpeedController(c.tv_speed_kp_Nm_s_per_rad, c.tv_speed_ki_Nm_per_rad, dt)
         self._drag_N_per_m2_s2 = (0.5 * p.vehicle.air_density_kg_m3 * p.vehicle.drag_coefficient
                                   * p.vehicle.frontal_area_m2)
         zero = lambda t: 0.0  # noqa: E731 - an absent input is held at zero
         self._inputs = {name: scenario.inputs.get(name, zero) for name in (
             "main_motor_torque_Nm", "front_wheel_angle_deg", "tv_motor_torque_Nm",
-            "tv_motor_speed_rpm")}
+            "tv_motor_speed_rpm", "wheel_torque_difference_Nm")}
         self._delta_rad = 0.0
         self._fz = np.zeros(4)
         self._yaw_unwrapped = 0.0
@@ -171,6 +182,7 @@ class VehiclePlant:
             d.qvel[m.joint(AXLE_PREFIX + joint).dofadr[0]] = value
         mujoco.mj_forward(m, d)
         self._fz = d.sensordata[self._load].tolist()
+        self.energy.state(float(d.energy[1]), float(d.energy[0]))
 
     # -- one step -----------------------------------------------------------------
 
@@ -178,18 +190,23 @@ class VehiclePlant:
         """One step from t_s (see the module docstring)."""
         m, d = self.model, self.data
         mujoco.mj_step1(m, d)
+        self.energy.state(float(d.energy[1]), float(d.energy[0]))
+        self._qvel0[:] = d.qvel
         self._controls(t_s)
         self._tire_callback()
         mujoco.mj_step2(m, d)
         self._fz = d.sensordata[self._load].tolist()
+        self._account()
 
     def finish(self, t_s: float) -> None:
         """Controls, tyre forces and derived quantities at the final instant, no step."""
         m, d = self.model, self.data
         mujoco.mj_step1(m, d)
+        self.energy.state(float(d.energy[1]), float(d.energy[0]))
         self._controls(t_s)
         self._tire_callback()
         mujoco.mj_forward(m, d)
+        self._read_brakes()
 
     def _controls(self, t_s: float) -> None:
         d, p = self.data, self.params
@@ -200,13 +217,24 @@ class VehiclePlant:
         d.ctrl[self.axle.main_motor_act] = self.main_motor.step(
             self._inputs["main_motor_torque_Nm"](t_s), main_speed)
         tv_speed = self.axle.tv_motor_speed_rad_s()
-        if self.tv_speed_mode:
-            target = self._inputs["tv_motor_speed_rpm"](t_s) / RPM_PER_RAD_S
-            command = self.tv_speed.command(target, tv_speed,
-                                            envelope_torque_Nm(p.tv_motor, tv_speed))
-        else:
-            command = self._inputs["tv_motor_torque_Nm"](t_s)
+        brake = self.brake_cmd_Nm
+        brake[:] = (0.0, 0.0, 0.0, 0.0)
+        if self.yaw_mode == "direct":
+            if self.tv_speed_mode:
+                target = self._inputs["tv_motor_speed_rpm"](t_s) / RPM_PER_RAD_S
+                command = self.tv_speed.command(target, tv_speed,
+                                                envelope_torque_Nm(p.tv_motor, tv_speed))
+            else:
+                command = self._inputs["tv_motor_torque_Nm"](t_s)
+        elif self.yaw_mode == "tvda":
+            command = self._inputs["wheel_torque_difference_Nm"](t_s) / (1.0 + p.driveline.k)
+        else:  # esc: brake the rear wheel of the side the difference is taken from
+            command = 0.0
+            difference = self._inputs["wheel_torque_difference_Nm"](t_s)
+            side = 2 if difference < 0.0 else 3
+            brake[side] = min(abs(difference), self._brake_max[side])
         d.ctrl[self.axle.tv_motor_act] = self.tv_motor.step(command, tv_speed)
+        self.model.dof_frictionloss[self._spin_dof] = brake
 
     def _tire_callback(self) -> None:
         """Tyre forces from the state after mj_step1, applied at the contact points."""
@@ -252,6 +280,45 @@ class VehiclePlant:
                       sd[self._cg_pos + 2] - com[2])
         wrench[4] = [fdx, fdy, 0.0, -az * fdy, az * fdx, ax * fdy - ay * fdx]
         d.xfrc_applied[self._wrench_bodies] = wrench
+        radius = self.radius_m
+        self._p_tyre = -sum(tires.fx_N[i] * (vx[i] - radius * omega[i]) + tires.fy_N[i] * vy[i]
+                            for i in range(4))
+        self._p_roll = -sum(tires.rolling_torque_Nm[i] * omega[i] for i in range(4))
+        self._p_drag = -(fdx * vx_cg + fdy * vy_cg)
+
+    def _read_brakes(self) -> float:
+        """Acting brake torques from MuJoCo's friction-loss rows; returns their power (W)."""
+        d = self.data
+        torque = self.brake_torque_Nm
+        torque[:] = (0.0, 0.0, 0.0, 0.0)
+        power = 0.0
+        if not self.model.dof_frictionloss[self._spin_dof].any():
+            return 0.0
+        rows = np.flatnonzero(d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF)
+        for row in rows:
+            i = int(np.flatnonzero(self._spin_dof == d.efc_id[row])[0])
+            force = float(d.efc_force[row])
+            torque[i] = abs(force)
+            power += force * self._qvel0[self._spin_dof[i]]
+        return -power
+
+    def _account(self) -> None:
+        """Integrate this step's powers into the energy ledger (see tvda_mj/energy.py)."""
+        d = self.data
+        v = self._qvel0
+        p_brake = self._read_brakes()
+        p_constraint = float(np.dot(v, d.qfrc_constraint))
+        self.energy.add({
+            "main_motor_mech_J": self.main_motor.mech_power_W,
+            "tv_motor_mech_J": self.tv_motor.mech_power_W,
+            "steering_servo_J": float(np.dot(v[self._steer_dof], d.qfrc_actuator[self._steer_dof])),
+            "tyre_slip_loss_J": self._p_tyre,
+            "rolling_resistance_loss_J": self._p_roll,
+            "air_drag_loss_J": self._p_drag,
+            "brake_loss_J": p_brake,
+            "damper_loss_J": float(np.dot(self._damping, v * v)),
+            "constraint_loss_J": -p_constraint - p_brake,
+        })
 
     # -- measurements -------------------------------------------------------------
 
@@ -279,7 +346,7 @@ class VehiclePlant:
         t = self.tires
         wheel = np.column_stack((t.slip_ratio, np.array(t.slip_angle_rad) * DEG_PER_RAD, self._fz,
                                  t.fx_N, t.fy_N, sd[self._spin] * RPM_PER_RAD_S, t.kappa,
-                                 np.array(t.alpha_rad) * DEG_PER_RAD))
+                                 np.array(t.alpha_rad) * DEG_PER_RAD, self.brake_torque_Nm))
         n = 10 + 4 * len(WHEEL_CHANNELS)
         out[10:n] = wheel.ravel()
         t_main, t_tv = self.axle.motor_torques_Nm()
@@ -288,7 +355,8 @@ class VehiclePlant:
         out[n:n + 7] = self.axle.speeds_rpm()
         out[n + 7:] = (t_main, t_tv, mm.command_Nm, tv.command_Nm, t_left, t_right,
                        t_left + t_right, t_left - t_right, mm.mech_power_W, tv.mech_power_W,
-                       mm.elec_energy_J, tv.elec_energy_J, mm.mech_energy_J, tv.mech_energy_J)
+                       mm.elec_energy_J, tv.elec_energy_J, mm.mech_energy_J, tv.mech_energy_J,
+                       self.energy.totals["brake_loss_J"])
         self._max_speed_kmh = max(self._max_speed_kmh, speed_kmh)
         self._path.append((d.time, x, y))
 
@@ -308,6 +376,8 @@ class VehiclePlant:
             "turning_radius_m": self.turning_radius_m(),
             "main_motor_energy_J": final["main_motor_energy_J"],
             "tv_motor_energy_J": final["tv_motor_energy_J"],
+            "brake_energy_J": final["brake_energy_J"],
+            "energy_balance": self.energy.balance(),
         }
 
     def turning_radius_m(self) -> float | None:

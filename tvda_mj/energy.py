@@ -1,0 +1,63 @@
+"""Energy accounting of the car: where the motors' work goes.
+
+Each step the plant hands in the powers at time t (W) and the ledger
+integrates them (rectangle rule, the same timestep MuJoCo integrates with):
+
+    main motor + TV motor + steering servos                       (work in)
+      = d(kinetic + potential energy)                             (MuJoCo's own
+        + tyre slip + rolling resistance + air drag                mj_energy)
+        + brakes + dampers + constraint softness (contacts, gears) (losses)
+      + residual
+
+Kinetic energy counts every body (chassis, wheels, every gear); potential
+energy is gravity plus the springs (suspension, anti-roll bars). Tyre slip
+power is F . v_slip at each contact (eq. 25/28-31 slip velocities), the brake
+power comes from MuJoCo's friction-loss rows, constraint power from
+qfrc_constraint. The residual is the integration error of the whole balance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+TERMS_IN = ("main_motor_mech_J", "tv_motor_mech_J", "steering_servo_J")
+TERMS_LOSS = ("tyre_slip_loss_J", "rolling_resistance_loss_J", "air_drag_loss_J",
+              "brake_loss_J", "damper_loss_J", "constraint_loss_J")
+
+
+@dataclass
+class EnergyLedger:
+    """Cumulative energies of one run, in J."""
+
+    timestep_s: float
+    energy0_J: float | None = None
+    energy_J: float = 0.0
+    totals: dict[str, float] = field(default_factory=lambda: dict.fromkeys(TERMS_IN + TERMS_LOSS,
+                                                                           0.0))
+
+    def add(self, powers_W: dict[str, float]) -> None:
+        """Integrate one step of powers (losses as positive dissipated power)."""
+        dt = self.timestep_s
+        totals = self.totals
+        for key, value in powers_W.items():
+            totals[key] += value * dt
+
+    def state(self, kinetic_J: float, potential_J: float) -> None:
+        """Record the mechanical energy at the current instant (first call: the start)."""
+        self.energy_J = kinetic_J + potential_J
+        if self.energy0_J is None:
+            self.energy0_J = self.energy_J
+
+    def balance(self) -> dict[str, float]:
+        """Every term, the stored-energy change and the residual (for summary.json)."""
+        t = self.totals
+        work_in = sum(t[k] for k in TERMS_IN)
+        losses = sum(t[k] for k in TERMS_LOSS)
+        stored = self.energy_J - (self.energy0_J or 0.0)
+        residual = work_in - stored - losses
+        out = {k: t[k] for k in TERMS_IN}
+        out["mechanical_energy_change_J"] = stored
+        out.update({k: t[k] for k in TERMS_LOSS})
+        out["residual_J"] = residual
+        out["residual_fraction_of_work_in"] = residual / work_in if work_in else 0.0
+        return out
