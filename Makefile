@@ -17,11 +17,13 @@ $(STAMP): pyproject.toml
 install: $(STAMP)
 
 SCENARIOS := speed_principle torque_split steer_tv_minus15 steer_tv_0 steer_tv_plus15 \
-             mu_split_none mu_split_tv_speed mu_split_tv_torque
+             mu_split_none mu_split_tv_speed mu_split_tv_torque \
+             esc_vs_tvda_none esc_vs_tvda_tv esc_vs_tvda_esc
 
 demo: $(STAMP)
 	$(BIN)/tvda sizing
 	@for s in $(SCENARIOS); do $(BIN)/tvda run scenarios/$$s.toml --force || exit $$?; done
+	$(BIN)/tvda report runs --out runs/report
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

@@ -47,7 +47,10 @@
         <position kp="20000" dampratio="1" ctrlrange="-0.7 0.7"/>
       </default>
       <default class="spin">
-        <joint type="hinge" axis="0 1 0"/>
+        <!-- the brake is friction loss on this joint (set each step by tvda_mj/vehicle.py);
+             as stiff as the gear couplings so that a held wheel does not creep -->
+        <joint type="hinge" axis="0 1 0" solreffriction="0.002 1"
+               solimpfriction="0.9999 0.9999 0.001 0.5 2"/>
       </default>
       <default class="tire">
         <!-- normal force only: no MuJoCo friction at the tyres -->

@@ -1,4 +1,4 @@
-"""The `tvda` command line: run, check, list, sizing.
+"""The `tvda` command line: run, check, list, sizing, report.
 
 Exit codes: 0 done, 1 an unexpected error during the run, 2 bad input (one
 line on stderr, nothing written), 3 the simulation diverged, 130 interrupted.
@@ -45,6 +45,9 @@ def _parser() -> argparse.ArgumentParser:
                     help="override a dotted key with a TOML value")
     ls = sub.add_parser("list", help="list the scenarios of a directory")
     ls.add_argument("directory", nargs="?", default=str(DEFAULT_SCENARIO_DIR))
+    rp = sub.add_parser("report", help="PNG figures of the paper's plots from the runs found")
+    rp.add_argument("runs_dir", nargs="?", default="runs", help="directory of run directories")
+    rp.add_argument("--out", default=None, help="output directory (default: RUNS_DIR/report)")
     sz = sub.add_parser("sizing", help="motor sizing of section 3 beside Table 2")
     sz.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="override a parameter, e.g. params.vehicle.mass_kg=1800")
@@ -103,6 +106,21 @@ def _cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_report(args: argparse.Namespace) -> int:
+    from .report import write_report
+
+    runs = Path(args.runs_dir)
+    if not runs.is_dir():
+        raise ScenarioError(f"{runs}: not a directory of runs (run `tvda run` first)")
+    out = Path(args.out) if args.out else runs / "report"
+    try:
+        written = write_report(runs, out)
+    except ImportError as err:
+        raise ScenarioError(str(err).splitlines()[0]) from None
+    print(f"report: {len(written)} figures in {out}")
+    return 0
+
+
 def _cmd_sizing(args: argparse.Namespace) -> int:
     from .params import build_params
     from .scenario import parse_set
@@ -126,7 +144,8 @@ def _cmd_sizing(args: argparse.Namespace) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the `tvda` console script."""
     args = _parser().parse_args(argv)
-    handlers = {"run": _cmd_run, "check": _cmd_check, "list": _cmd_list, "sizing": _cmd_sizing}
+    handlers = {"run": _cmd_run, "check": _cmd_check, "list": _cmd_list, "sizing": _cmd_sizing,
+                "report": _cmd_report}
     try:
         return handlers[args.command](args)
     except (ScenarioError, ParameterError) as err:

@@ -141,6 +141,11 @@ def _coupling_defaults(root: mjcf.RootElement) -> list[mjcf.Element]:
             and d.equality.solref is not None]
 
 
+def _brake_defaults(root: mjcf.RootElement) -> list[mjcf.Element]:
+    return [d for d in root.find_all("default") if d.joint is not None
+            and d.joint.solreffriction is not None]
+
+
 def _spin_inertia(body: mjcf.Element, spin_kg_m2: float) -> None:
     side = TRANSVERSE_INERTIA_FRACTION * spin_kg_m2
     body.inertial.diaginertia = [side, spin_kg_m2, side]
@@ -163,11 +168,14 @@ def apply_driveline(root: mjcf.RootElement, d: DrivelineParams, params: Params) 
 
 
 def apply_timestep(roots: list[mjcf.RootElement], timestep_s: float) -> None:
-    """Set the timestep and scale every coupling class's solref timeconst with it."""
+    """Set the timestep and scale the solref timeconst of every coupling class (gear
+    meshes) and of the brakes (friction loss on the wheel spin joints) with it."""
     roots[0].option.timestep = timestep_s
     for root in roots:
         for default in _coupling_defaults(root):
             default.equality.solref = [COUPLING_TIMECONST_PER_TIMESTEP * timestep_s, 1.0]
+        for default in _brake_defaults(root):
+            default.joint.solreffriction = [COUPLING_TIMECONST_PER_TIMESTEP * timestep_s, 1.0]
 
 
 def build_rig_mjcf(params: Params, timestep_s: float) -> mjcf.RootElement:

@@ -156,6 +156,12 @@ def tv_torque_label(run: Run) -> str:
     return "T_tv = ?" if value is None else f"T_tv = {value:+g} N m".replace("+0 ", "0 ")
 
 
+def difference_label(run: Run) -> str:
+    """'dT = -100 N m' from the wheel-torque difference the run ends with requesting."""
+    value = _final_input(run, "wheel_torque_difference_Nm")
+    return "dT = ?" if value is None else f"dT = {value:+g} N m"
+
+
 def tv_mode_label(run: Run) -> str:
     """How the run drives the TV motor: off, speed mode (target) or torque mode (torque)."""
     mode = run.params.get("params", {}).get("control", {}).get("tv_mode", "torque")
@@ -453,7 +459,7 @@ STEER = (("steer_tv_minus15", tv_torque_label), ("steer_tv_0", tv_torque_label),
 MU_SPLIT = (("mu_split_none", tv_mode_label), ("mu_split_tv_speed", tv_mode_label),
             ("mu_split_tv_torque", tv_mode_label))
 ESC = (("esc_vs_tvda_none", "no control"),
-       ("esc_vs_tvda_tv", lambda run: f"TVDa ({tv_torque_label(run)})"),
+       ("esc_vs_tvda_tv", lambda run: f"TVDa ({difference_label(run)})"),
        ("esc_vs_tvda_esc", "ESC (brakes)"))
 TRAJECTORY = (("y_m", "path"),)
 

@@ -1,0 +1,113 @@
+"""Brakes, ESC against the TVDa (section 5.3), and the energy balance of the car."""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+from tvda_mj.vehicle import VehiclePlant
+
+from conftest import drive, vehicle_scenario
+
+DT_NM = -100.0  # requested T_left - T_right at the rear wheels
+
+
+def turn(yaw_mode: str, duration_s: float = 4.0):
+    inputs = {"main_motor_torque_Nm": [[0.0, 40.0]],
+              "front_wheel_angle_deg": [[0.0, 0.0], [0.5, 2.0]]}
+    if yaw_mode != "direct":
+        inputs["wheel_torque_difference_Nm"] = [[0.0, 0.0], [1.0, DT_NM]]
+    plant = VehiclePlant(vehicle_scenario(duration_s=duration_s, initial_speed_kmh=50.0,
+                                          params={"control": {"yaw_mode": yaw_mode}},
+                                          inputs=inputs))
+    return plant, drive(plant, duration_s)
+
+
+@pytest.fixture(scope="module")
+def turns():
+    return {mode: turn(mode) for mode in ("direct", "tvda", "esc")}
+
+
+def net_rear_torque(run):
+    """Drive torque reaching the road from the rear axle: shafts minus brakes."""
+    return (run["left_shaft_torque_Nm"] + run["right_shaft_torque_Nm"]
+            - run["rl_brake_torque_Nm"] - run["rr_brake_torque_Nm"])
+
+
+def test_tvda_makes_the_difference_without_changing_total_drive_torque(turns):
+    """TVDa: rear wheel torques differ by the request (1 %) and sum as without control (0.5 %)."""
+    run, base = turns["tvda"][1], turns["direct"][1]
+    assert (run["left_shaft_torque_Nm"][-1] - run["right_shaft_torque_Nm"][-1]) == pytest.approx(
+        DT_NM, rel=0.01)
+    assert net_rear_torque(run)[-1] == pytest.approx(net_rear_torque(base)[-1], rel=5e-3)
+
+
+def test_esc_makes_the_difference_by_removing_drive_torque(turns):
+    """ESC brakes the left rear wheel by 100 N m: the net rear drive torque drops by 100 N m
+    (2 %), the open differential still splits the shaft torque evenly."""
+    run, base = turns["esc"][1], turns["direct"][1]
+    assert run["rl_brake_torque_Nm"][-1] == pytest.approx(-DT_NM, rel=1e-6)
+    assert run["left_shaft_torque_Nm"][-1] == pytest.approx(run["right_shaft_torque_Nm"][-1],
+                                                            rel=1e-3)
+    drop = net_rear_torque(base)[-1] - net_rear_torque(run)[-1]
+    assert drop == pytest.approx(-DT_NM, rel=0.02)
+
+
+def test_esc_is_slower_than_tvda_for_the_same_torque_difference(turns):
+    """Section 5.3: ESC loses speed, the TVDa keeps it."""
+    assert turns["esc"][1]["speed_kmh"][-1] < turns["tvda"][1]["speed_kmh"][-1] - 0.5
+
+
+def braked(initial_speed_kmh: float, main_motor_Nm: float):
+    return VehiclePlant(vehicle_scenario(
+        duration_s=3.0, initial_speed_kmh=initial_speed_kmh,
+        params={"control": {"yaw_mode": "esc"}},
+        inputs={"main_motor_torque_Nm": [[0.0, main_motor_Nm]],
+                "wheel_torque_difference_Nm": [[0.0, -300.0]]}))
+
+
+def test_brake_torque_always_opposes_wheel_spin():
+    """The brake (MuJoCo friction loss on the spin joint) never drives a wheel: its power
+    f * omega is never positive over 3 s of braking the left rear wheel from 30 km/h."""
+    plant = braked(30.0, 0.0)
+    d, dt = plant.data, plant.scenario.timestep_s
+    friction = mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF
+    rl_dof = plant.model.joint("rl_spin").dofadr[0]
+    worst = 0.0
+    for step in range(round(3.0 / dt)):
+        d.time = step * dt
+        omega = float(d.qvel[rl_dof])
+        plant.advance(d.time)
+        rows = np.flatnonzero(d.efc_type[: d.nefc] == friction)
+        for row in rows:
+            if d.efc_id[row] == rl_dof:
+                worst = max(worst, float(d.efc_force[row]) * omega)
+    assert worst <= 1e-9
+
+
+def test_wheel_braked_at_rest_stays_at_rest():
+    """Brake 300 N m on the left rear wheel of a standing car while the motor drives 90 N m
+    into each half shaft: the brake holds the shaft's torque (0.5 %) and the wheel does not
+    turn (< 0.05 rpm): static friction, no creep, no push."""
+    plant = braked(0.0, 20.0)
+    run = drive(plant, 3.0)
+    assert run["left_shaft_torque_Nm"][-1] == pytest.approx(4.5 * 20.0, rel=5e-3)
+    assert np.abs(run["rl_speed_rpm"]).max() < 0.05
+
+
+@pytest.mark.parametrize("mode", ["direct", "tvda", "esc"])
+def test_energy_balance_closes(turns, mode):
+    """Main + TV motor work = kinetic + potential energy change + tyre slip, rolling, air,
+    brake, damper and constraint losses, within 0.5 % of the work done."""
+    balance = turns[mode][0].energy.balance()
+    assert balance["main_motor_mech_J"] > 1e4
+    assert abs(balance["residual_fraction_of_work_in"]) < 5e-3
+
+
+def test_esc_brake_energy_is_the_brake_work(turns):
+    """ESC's brake energy equals the integral of brake torque times wheel speed (1 %)."""
+    run = turns["esc"][1]
+    omega = run["rl_speed_rpm"] * np.pi / 30.0
+    work = np.trapezoid(run["rl_brake_torque_Nm"] * np.abs(omega), run["time_s"])
+    assert run["brake_energy_J"][-1] == pytest.approx(work, rel=0.01)
