@@ -18,7 +18,8 @@ install: $(STAMP)
 
 SCENARIOS := speed_principle torque_split steer_tv_minus15 steer_tv_0 steer_tv_plus15 \
              mu_split_none mu_split_tv_speed mu_split_tv_torque \
-             esc_vs_tvda_none esc_vs_tvda_tv esc_vs_tvda_esc
+             esc_vs_tvda_none esc_vs_tvda_tv esc_vs_tvda_esc \
+             engine_steer_tv_0 engine_steer_tv_minus15
 
 demo: $(STAMP)
 	$(BIN)/tvda sizing

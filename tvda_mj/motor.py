@@ -153,6 +153,11 @@ class Motor:
         self.mech_energy_J = 0.0
         self.elec_energy_J = 0.0
 
+    @property
+    def source_energy_J(self) -> float:
+        """Energy drawn from the source (the battery): the electrical energy."""
+        return self.elec_energy_J
+
     def _envelope_Nm(self, speed_rad_s: float) -> float:
         speed = abs(speed_rad_s)
         if speed > self._peak_speed_rad_s:

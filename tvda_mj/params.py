@@ -322,6 +322,56 @@ class ControlParams:
 
 
 @dataclass(frozen=True, kw_only=True)
+class PowertrainParams:
+    """What drives the axle's input shaft (section 5.4)."""
+
+    main_drive: str = param("motor", "'motor': Table 2's PMSM (the paper's car); 'engine': a "
+                            "combustion engine in its place, the TVDa unchanged (section 5.4)",
+                            choices=("motor", "engine"))
+
+    def __post_init__(self) -> None:
+        check_fields(self, "powertrain")
+
+
+@dataclass(frozen=True, kw_only=True)
+class EngineParams:
+    """A combustion engine's full-load curve and response (section 5.4 variant).
+
+    Defaults are a 1.4 l turbocharged petrol engine of the car's class, after
+    the published data of the VW EA211 1.4 TSI (110 kW): 250 N m from 1500 to
+    3500 rpm, 110 kW up to 6000 rpm, idle about 750 rpm. The curve: from
+    idle_torque_fraction x peak torque at idle rising linearly to the peak at
+    peak_torque_from_rpm, flat to where peak power is reached, peak power up to
+    max_power_to_rpm, then falling linearly to zero at max_speed_rpm. The paper
+    gives no engine; everything here is an assumption of that source.
+    """
+
+    idle_speed_rpm: float = param(750.0, "EA211 1.4 TSI class (assumption)", gt=0.0, le=3000.0)
+    peak_torque_Nm: float = param(250.0, "EA211 1.4 TSI (110 kW): 250 N m", gt=0.0, le=3000.0)
+    peak_torque_from_rpm: float = param(1500.0, "EA211 1.4 TSI: from 1500 rpm", gt=0.0,
+                                        le=10000.0)
+    peak_power_W: float = param(110e3, "EA211 1.4 TSI: 110 kW", gt=0.0, le=1e6)
+    max_power_to_rpm: float = param(6000.0, "EA211 1.4 TSI: up to 6000 rpm", gt=0.0, le=15000.0)
+    max_speed_rpm: float = param(6500.0, "assumption: rev limit", gt=0.0, le=15000.0)
+    idle_torque_fraction: float = param(0.5, "assumption: turbo engine below boost", ge=0.0,
+                                        le=1.0)
+    drag_torque_Nm: float = param(20.0, "assumption: friction and pumping torque at closed "
+                                  "throttle (engine braking)", ge=0.0, le=500.0)
+    response_time_s: float = param(0.15, "assumption: first-order torque lag (manifold filling "
+                                   "and turbo spool), 0.1-0.3 s", gt=0.0, le=5.0)
+    efficiency: float = param(0.30, "assumption: mean brake efficiency; fuel energy = work / "
+                              "efficiency", gt=0.0, le=0.6)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "engine")
+        if not (self.idle_speed_rpm < self.peak_torque_from_rpm < self.max_power_to_rpm
+                <= self.max_speed_rpm):
+            raise ParameterError("engine.peak_torque_from_rpm", self.peak_torque_from_rpm,
+                                 "must satisfy idle_speed_rpm < peak_torque_from_rpm < "
+                                 "max_power_to_rpm <= max_speed_rpm")
+
+
+@dataclass(frozen=True, kw_only=True)
 class BrakeParams:
     """Friction brakes at every wheel (section 5.3), not in the paper's tables."""
 
@@ -415,6 +465,8 @@ class Params:
     control: ControlParams = field(default_factory=ControlParams)
     road: RoadParams = field(default_factory=RoadParams)
     brakes: BrakeParams = field(default_factory=BrakeParams)
+    powertrain: PowertrainParams = field(default_factory=PowertrainParams)
+    engine: EngineParams = field(default_factory=EngineParams)
 
     def to_dict(self) -> dict[str, dict[str, Any]]:
         """Every effective parameter, defaults included (for params.json)."""

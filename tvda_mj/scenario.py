@@ -48,6 +48,8 @@ INPUTS: dict[str, dict[str, str]] = {
         "tv_motor_speed_rpm": "TV motor speed target (tv_mode = 'speed'; 0 locks the TV motor)",
         "wheel_torque_difference_Nm": "requested T_left - T_right at the rear wheels "
                                       "(params.control.yaw_mode = 'tvda' or 'esc')",
+        "engine_torque_Nm": "engine torque demand, clamped to the full-load curve "
+                            "(params.powertrain.main_drive = 'engine')",
     },
 }
 """Input time tables each model accepts, with what they drive."""
@@ -274,15 +276,7 @@ def validate(raw: dict[str, Any], origin: str, overrides: tuple[str, ...] = ()) 
         except TableError as err:
             raise ScenarioError(f"{origin}: inputs.{key} = {_short(rows)}: {err}") from None
     if model == "vehicle":
-        control = params.control
-        if control.yaw_mode == "direct":
-            unused = ["wheel_torque_difference_Nm",
-                      "tv_motor_speed_rpm" if control.tv_mode == "torque" else "tv_motor_torque_Nm"]
-            why = f"params.control.tv_mode = {control.tv_mode!r} and yaw_mode = 'direct'"
-        else:
-            unused = ["tv_motor_torque_Nm", "tv_motor_speed_rpm"]
-            why = f"params.control.yaw_mode = {control.yaw_mode!r} (use wheel_torque_difference_Nm)"
-        for key in unused:
+        for key, why in _unused_vehicle_inputs(params).items():
             if key in inputs:
                 raise ScenarioError(f"{origin}: inputs.{key} = {_short(inputs_raw[key])}: not "
                                     f"used with {why}")
@@ -297,6 +291,23 @@ def validate(raw: dict[str, Any], origin: str, overrides: tuple[str, ...] = ()) 
                     summary_times_s=tuple(float(t) for t in summary_times),
                     initial_speed_kmh=initial_speed, steady_window_s=steady_window, params=params,
                     inputs=inputs, source=origin, overrides=overrides)
+
+
+def _unused_vehicle_inputs(params: Params) -> dict[str, str]:
+    """Vehicle inputs the chosen modes do not read, with the setting that excludes each."""
+    c, drive = params.control, params.powertrain.main_drive
+    out = {}
+    if c.yaw_mode == "direct":
+        out["wheel_torque_difference_Nm"] = "params.control.yaw_mode = 'direct'"
+        unused_tv = "tv_motor_speed_rpm" if c.tv_mode == "torque" else "tv_motor_torque_Nm"
+        out[unused_tv] = f"params.control.tv_mode = {c.tv_mode!r}"
+    else:
+        for key in ("tv_motor_torque_Nm", "tv_motor_speed_rpm"):
+            out[key] = (f"params.control.yaw_mode = {c.yaw_mode!r} (the TV motor follows "
+                        "wheel_torque_difference_Nm)")
+    other = "main_motor_torque_Nm" if drive == "engine" else "engine_torque_Nm"
+    out[other] = f"params.powertrain.main_drive = {drive!r}"
+    return out
 
 
 def _road_overrides(origin: str, road: Any) -> dict[str, Any]:

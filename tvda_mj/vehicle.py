@@ -29,6 +29,7 @@ from . import theory
 from .axle import RPM_PER_RAD_S, AxleProbe, driveline_warnings
 from .energy import EnergyLedger
 from .model import AXLE_PREFIX, WHEELS, build_vehicle
+from .engine import Engine
 from .motor import Motor, SpeedController, envelope_torque_Nm
 from .scenario import Scenario, ScenarioError
 from .tire import TireSet
@@ -133,7 +134,8 @@ class VehiclePlant:
 
         self.tires = TireSet(p.tire_front, p.tire_rear, self.radius_m,
                              p.vehicle.rolling_resistance_coefficient, dt)
-        self.main_motor = Motor(p.main_motor, dt)
+        self.engine_drive = p.powertrain.main_drive == "engine"
+        self.main_motor = Engine(p.engine, dt) if self.engine_drive else Motor(p.main_motor, dt)
         self.tv_motor = Motor(p.tv_motor, dt)
         c = p.control
         self.tv_speed_mode = c.tv_mode == "speed"
@@ -154,7 +156,8 @@ class VehiclePlant:
         zero = lambda t: 0.0  # noqa: E731 - an absent input is held at zero
         self._inputs = {name: scenario.inputs.get(name, zero) for name in (
             "main_motor_torque_Nm", "front_wheel_angle_deg", "tv_motor_torque_Nm",
-            "tv_motor_speed_rpm", "wheel_torque_difference_Nm")}
+            "tv_motor_speed_rpm", "wheel_torque_difference_Nm", "engine_torque_Nm")}
+        self._main_input = "engine_torque_Nm" if self.engine_drive else "main_motor_torque_Nm"
         self._delta_rad = 0.0
         self._fz = np.zeros(4)
         self._yaw_unwrapped = 0.0
@@ -215,7 +218,7 @@ class VehiclePlant:
                                                        p.vehicle.track_m)
         main_speed = self.axle.main_motor_speed_rad_s()
         d.ctrl[self.axle.main_motor_act] = self.main_motor.step(
-            self._inputs["main_motor_torque_Nm"](t_s), main_speed)
+            self._inputs[self._main_input](t_s), main_speed)
         tv_speed = self.axle.tv_motor_speed_rad_s()
         brake = self.brake_cmd_Nm
         brake[:] = (0.0, 0.0, 0.0, 0.0)
@@ -355,7 +358,7 @@ class VehiclePlant:
         out[n:n + 7] = self.axle.speeds_rpm()
         out[n + 7:] = (t_main, t_tv, mm.command_Nm, tv.command_Nm, t_left, t_right,
                        t_left + t_right, t_left - t_right, mm.mech_power_W, tv.mech_power_W,
-                       mm.elec_energy_J, tv.elec_energy_J, mm.mech_energy_J, tv.mech_energy_J,
+                       mm.source_energy_J, tv.elec_energy_J, mm.mech_energy_J, tv.mech_energy_J,
                        self.energy.totals["brake_loss_J"])
         self._max_speed_kmh = max(self._max_speed_kmh, speed_kmh)
         self._path.append((d.time, x, y))
