@@ -1,4 +1,4 @@
-"""The `tvda` command line: run, check, list, sizing, report.
+"""The `tvda` command line: run, check, list, sizing, report, compare.
 
 Exit codes: 0 done, 1 an unexpected error during the run, 2 bad input (one
 line on stderr, nothing written), 3 the simulation diverged, 130 interrupted.
@@ -37,6 +37,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="also stream to a running Rerun viewer, e.g. "
                    "rerun+http://127.0.0.1:9876/proxy")
     r.add_argument("--no-rrd", action="store_true", help="do not write recording.rrd")
+    r.add_argument("--spin-slowdown", type=float, default=50.0, metavar="N",
+                   help="3D view: draw spinning gears and wheels N times slower (default 50; "
+                   "1 = true angles)")
     r.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="show progress (default: when stderr is a terminal)")
     ck = sub.add_parser("check", help="validate a scenario and build its model, without running")
@@ -45,6 +48,10 @@ def _parser() -> argparse.ArgumentParser:
                     help="override a dotted key with a TOML value")
     ls = sub.add_parser("list", help="list the scenarios of a directory")
     ls.add_argument("directory", nargs="?", default=str(DEFAULT_SCENARIO_DIR))
+    cp = sub.add_parser("compare", help="one Rerun recording overlaying several runs")
+    cp.add_argument("run_dirs", nargs="+", help="run directories, e.g. runs/steer_tv_minus15")
+    cp.add_argument("--out", default="runs/compare.rrd", help="output .rrd (default: "
+                    "runs/compare.rrd)")
     rp = sub.add_parser("report", help="PNG figures of the paper's plots from the runs found")
     rp.add_argument("runs_dir", nargs="?", default="runs", help="directory of run directories")
     rp.add_argument("--out", default=None, help="output directory (default: RUNS_DIR/report)")
@@ -58,8 +65,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from .sim import RunOptions, run  # MuJoCo is imported only for commands that need it
 
     scenario = load_scenario(args.scenario, args.set)
+    if not args.spin_slowdown >= 1.0:
+        raise ScenarioError(f"--spin-slowdown {args.spin_slowdown!r}: must be a number >= 1")
     options = RunOptions(out_dir=Path(args.out), force=args.force, rerun=not args.no_rrd,
-                         spawn=args.spawn, connect_url=args.connect, progress=args.progress)
+                         spawn=args.spawn, connect_url=args.connect, progress=args.progress,
+                         spin_slowdown=args.spin_slowdown)
     result = run(scenario, options)
     s = result.summary
     print(f"{scenario.name}: {result.status} after {s['sim_time_s']:.3f} s simulated in "
@@ -106,6 +116,17 @@ def _cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import compare_runs
+
+    try:
+        out = compare_runs([Path(d) for d in args.run_dirs], Path(args.out))
+    except ValueError as err:
+        raise ScenarioError(str(err)) from None
+    print(f"compare: {len(args.run_dirs)} runs in {out} (replay: rerun {out})")
+    return 0
+
+
 def _cmd_report(args: argparse.Namespace) -> int:
     from .report import write_report
 
@@ -145,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the `tvda` console script."""
     args = _parser().parse_args(argv)
     handlers = {"run": _cmd_run, "check": _cmd_check, "list": _cmd_list, "sizing": _cmd_sizing,
-                "report": _cmd_report}
+                "report": _cmd_report, "compare": _cmd_compare}
     try:
         return handlers[args.command](args)
     except (ScenarioError, ParameterError) as err:

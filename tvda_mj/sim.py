@@ -50,6 +50,7 @@ class RunOptions:
     spawn: bool = False
     connect_url: str | None = None
     progress: bool | None = None  # None: when stderr is a terminal
+    spin_slowdown: float = 50.0   # 3D view: spinning members drawn this many times slower
 
 
 @dataclass
@@ -115,10 +116,17 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
     write_json_atomic(run_dir / "params.json", scenario.to_dict())
     columns = ("time_s",) + tuple(plant.channels)
     sinks: list[Any] = [CsvSink(run_dir / "telemetry.csv", columns)]
+    observers: list[RerunSink] = []
     if options.rerun or options.spawn or options.connect_url:
-        sinks.append(RerunSink(run_dir / "recording.rrd" if options.rerun else None, columns,
+        from .rerun_scene import kind_of
+
+        rerun_sink = RerunSink(run_dir / "recording.rrd" if options.rerun else None, columns,
                                recording_name=scenario.name, spawn=options.spawn,
-                               connect_url=options.connect_url))
+                               connect_url=options.connect_url, model=plant.model,
+                               kind=kind_of(scenario.name, scenario.model),
+                               spin_slowdown=options.spin_slowdown)
+        sinks.append(rerun_sink)
+        observers.append(rerun_sink)
     model, data = plant.model, plant.data
     dt, n_steps, every = scenario.timestep_s, scenario.n_steps, scenario.log_every_steps
     checkpoint_steps = {min(n_steps, round(t / dt)): t for t in scenario.summary_times_s}
@@ -143,6 +151,8 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
             np.maximum(hi, row, out=hi)
             for sink in sinks:
                 sink.write(row)
+            for observer in observers:
+                observer.observe(row[0], data)
 
     previous = signal.signal(signal.SIGTERM, _raise_stop) \
         if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL else None

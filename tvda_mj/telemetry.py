@@ -3,7 +3,9 @@
 Both take rows of floats whose first column is time_s and write them as they
 come, so a run that stops early keeps everything logged so far. Rerun gets
 every channel as a scalar entity `telemetry/<channel>` on the `sim_time`
-timeline (simulation seconds), sent in columns every `chunk_rows` rows.
+timeline (simulation seconds), sent in columns every `chunk_rows` rows, and,
+when given the model, the 3D scene (tvda_mj.rerun_scene: geometry once, body
+poses and tyre forces at the telemetry rate) and a layout for the scenario.
 """
 
 from __future__ import annotations
@@ -44,7 +46,8 @@ class RerunSink:
     """recording.rrd (and optionally a live viewer) via a Rerun RecordingStream."""
 
     def __init__(self, path: Path | None, columns: Sequence[str], *, recording_name: str,
-                 spawn: bool = False, connect_url: str | None = None, chunk_rows: int = 1000):
+                 spawn: bool = False, connect_url: str | None = None, chunk_rows: int = 1000,
+                 model=None, kind: str | None = None, spin_slowdown: float = 50.0):
         import rerun as rr  # imported here: the CSV-only path needs no viewer stack
 
         self._rr = rr
@@ -61,6 +64,25 @@ class RerunSink:
         self.rec.set_sinks(*sinks)
         self._chunk_rows = chunk_rows
         self._rows: list[np.ndarray] = []
+        self.scene = self._tires = None
+        if model is not None:
+            from .rerun_scene import SceneLogger, TireForceProbe, blueprint
+
+            self.scene = SceneLogger(model, self.rec, spin_slowdown=spin_slowdown)
+            self.scene.log_geometry()
+            if kind is not None:
+                self.rec.send_blueprint(blueprint(kind, self.columns[1:]))
+            if model.nsensor and any(model.sensor(i).name == "fl_load"
+                                     for i in range(model.nsensor)):
+                self._tires = TireForceProbe(model)
+
+    def observe(self, t_s: float, data) -> None:
+        """Record the 3D scene (body poses, tyre forces) at t_s."""
+        if self.scene is None:
+            return
+        self.scene.record(t_s, data)
+        if self._tires is not None:
+            self.scene.record_tire_forces(t_s, *self._tires.read(data), self._tires.static_load_N)
 
     def write(self, row: np.ndarray) -> None:
         """Buffer one row; send a column chunk when the buffer is full."""
@@ -82,6 +104,8 @@ class RerunSink:
 
     def close(self) -> None:
         """Send what is left and flush the recording to its sinks."""
+        if self.scene is not None:
+            self.scene.flush()
         self.flush()
         self.rec.flush()
         self.rec.disconnect()
