@@ -99,10 +99,10 @@ def test_wheel_braked_at_rest_stays_at_rest():
 @pytest.mark.parametrize("mode", ["direct", "tvda", "esc"])
 def test_energy_balance_closes(turns, mode):
     """Main + TV motor work = kinetic + potential energy change + tyre slip, rolling, air,
-    brake, damper and constraint losses, within 0.5 % of the work done."""
+    brake, damper and constraint losses, within 0.1 % of the work done."""
     balance = turns[mode][0].energy.balance()
     assert balance["main_motor_mech_J"] > 1e4
-    assert abs(balance["residual_fraction_of_work_in"]) < 5e-3
+    assert abs(balance["residual_fraction_of_work_in"]) < 1e-3
 
 
 def test_esc_brake_energy_is_the_brake_work(turns):

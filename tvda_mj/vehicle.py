@@ -283,9 +283,10 @@ class VehiclePlant:
                       sd[self._cg_pos + 2] - com[2])
         wrench[4] = [fdx, fdy, 0.0, -az * fdy, az * fdx, ax * fdy - ay * fdx]
         d.xfrc_applied[self._wrench_bodies] = wrench
-        radius = self.radius_m
-        self._p_tyre = -sum(tires.fx_N[i] * (vx[i] - radius * omega[i]) + tires.fy_N[i] * vy[i]
-                            for i in range(4))
+        # power of the tyre forces at their point of application (the ground, height h below
+        # the centre): F . (v_centre - omega h); with h = R_w this is F . v_slip of eq. (25)
+        self._p_tyre = -sum(tires.fx_N[i] * (vx[i] - sd[self._center_pos_adr[i] + 2] * omega[i])
+                            + tires.fy_N[i] * vy[i] for i in range(4))
         self._p_roll = -sum(tires.rolling_torque_Nm[i] * omega[i] for i in range(4))
         self._p_drag = -(fdx * vx_cg + fdy * vy_cg)
 
