@@ -1,4 +1,4 @@
-"""The `tvda` command line: run, check, list, sizing, report, compare.
+"""The `tvda` command line: run, check, list, sizing, report, compare, bench, sweep.
 
 Exit codes: 0 done, 1 an unexpected error during the run, 2 bad input (one
 line on stderr, nothing written), 3 the simulation diverged, 130 interrupted.
@@ -52,6 +52,22 @@ def _parser() -> argparse.ArgumentParser:
     cp.add_argument("run_dirs", nargs="+", help="run directories, e.g. runs/steer_tv_minus15")
     cp.add_argument("--out", default="runs/compare.rrd", help="output .rrd (default: "
                     "runs/compare.rrd)")
+    bn = sub.add_parser("bench", help="benchmark: bare mj_step against the full step, and "
+                        "real-time factors")
+    bn.add_argument("--json", action="store_true", help="print JSON")
+    bn.add_argument("--steps", type=int, default=5000, help="steps per timing (default 5000)")
+    sw = sub.add_parser("sweep", help="run a scenario over a parameter grid in parallel")
+    sw.add_argument("scenario", help="scenario TOML file")
+    sw.add_argument("--grid", action="append", required=True, metavar="KEY=V1,V2,...",
+                    help="a dotted key and its values (TOML), e.g. params.driveline.k=3,4,5")
+    sw.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a dotted key for every point")
+    sw.add_argument("--jobs", type=int, default=1, help="parallel processes (default 1)")
+    sw.add_argument("--out", default="runs", help="parent directory (default: runs)")
+    sw.add_argument("--force", action="store_true", help="overwrite an existing sweep")
+    sw.add_argument("--rrd", action="store_true", help="also write recording.rrd per point")
+    sw.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True,
+                    help="show progress (default: on)")
     rp = sub.add_parser("report", help="PNG figures of the paper's plots from the runs found")
     rp.add_argument("runs_dir", nargs="?", default="runs", help="directory of run directories")
     rp.add_argument("--out", default=None, help="output directory (default: RUNS_DIR/report)")
@@ -116,6 +132,33 @@ def _cmd_list(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_bench(args: argparse.Namespace) -> int:
+    import json
+
+    from .bench import format_benchmark, run_benchmark
+
+    if args.steps < 100:
+        raise ScenarioError(f"--steps {args.steps}: must be an integer >= 100")
+    result = run_benchmark(steps=args.steps)
+    print(json.dumps(result, indent=2) if args.json else format_benchmark(result))
+    return 0
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from .sweep import parse_grid, run_sweep, sweep_exit_code
+
+    if args.jobs < 1:
+        raise ScenarioError(f"--jobs {args.jobs}: must be an integer >= 1")
+    grid = parse_grid(args.grid)
+    try:
+        csv_path = run_sweep(args.scenario, grid, args.out, args.jobs, progress=args.progress,
+                             overrides=args.set, rerun=args.rrd, force=args.force)
+    except KeyboardInterrupt:
+        return 130
+    print(f"sweep: {csv_path}")
+    return sweep_exit_code(csv_path)
+
+
 def _cmd_compare(args: argparse.Namespace) -> int:
     from .compare import compare_runs
 
@@ -166,7 +209,8 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of the `tvda` console script."""
     args = _parser().parse_args(argv)
     handlers = {"run": _cmd_run, "check": _cmd_check, "list": _cmd_list, "sizing": _cmd_sizing,
-                "report": _cmd_report, "compare": _cmd_compare}
+                "report": _cmd_report, "compare": _cmd_compare, "bench": _cmd_bench,
+                "sweep": _cmd_sweep}
     try:
         return handlers[args.command](args)
     except (ScenarioError, ParameterError) as err:

@@ -1,0 +1,22 @@
+"""The benchmark runs and reports its figures (no timing assertions: speed goals are benchmarks)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+from tvda_mj.bench import format_benchmark, run_benchmark
+
+
+def test_run_benchmark_reports_positive_figures_under_the_documented_keys():
+    result = run_benchmark(steps=200, run_repeats=1)  # one whole run per plant: keep it quick
+    assert set(result) == {"rig", "vehicle", "targets"}
+    for plant in ("rig", "vehicle"):
+        figures = result[plant]
+        assert set(figures) == {"bare_step_us", "full_step_us", "ratio", "real_time_factor"}
+        for key, value in figures.items():
+            assert isinstance(value, float) and math.isfinite(value) and value > 0, (plant, key)
+    assert isinstance(result["targets"], dict) and result["targets"]
+    json.dumps(result)  # JSON-serialisable as it is
+    text = format_benchmark(result)
+    assert "rig" in text and "vehicle" in text and "targets" in text

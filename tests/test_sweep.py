@@ -1,0 +1,149 @@
+"""Parameter sweeps: one run per grid point, sweep.csv in grid order, eq. (10) per point."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+
+from tvda_mj.scenario import ScenarioError
+from tvda_mj.sweep import grid_points, parse_grid, point_names, run_sweep, sweep_exit_code
+
+REPO = Path(__file__).resolve().parent.parent
+SCENARIO = REPO / "scenarios/speed_principle.toml"
+BASE = ["scenario.duration_s=1.2", "scenario.summary_times_s=[1.2]",
+        "inputs.left_shaft_speed_rpm=[[0,0],[0.5,500]]"]
+K_VALUES = [3, 4, 5.5]
+RIGHT_SPEEDS = [525, 560]  # dN = 25 and 60 rpm
+GRID_ITEMS = ["inputs.right_shaft_speed_rpm="
+              + ",".join(f"[[0,0],[0.5,{n}]]" for n in RIGHT_SPEEDS),
+              "params.driveline.k=" + ",".join(map(str, K_VALUES))]
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sweeps")
+    grid = parse_grid(GRID_ITEMS)
+    csv_path = run_sweep(SCENARIO, grid, out, jobs=2, progress=False, overrides=BASE)
+    with open(csv_path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return grid, csv_path, rows
+
+
+def test_parse_grid_splits_toml_values_at_top_level_commas():
+    """Array values keep their inner commas; numbers, strings and booleans parse as TOML."""
+    grid = parse_grid(GRID_ITEMS + ["params.control.tv_mode=torque,speed", "scenario.x=true"])
+    assert grid[0] == ("inputs.right_shaft_speed_rpm", [[[0, 0], [0.5, 525]], [[0, 0], [0.5, 560]]])
+    assert grid[1] == ("params.driveline.k", [3, 4, 5.5])
+    assert grid[2] == ("params.control.tv_mode", ["torque", "speed"])
+    assert grid[3] == ("scenario.x", [True])
+
+
+def test_grid_points_are_the_product_in_order_first_key_slowest():
+    points = grid_points([("a", [1, 2]), ("b", ["x", "y", "z"])])
+    assert points == [{"a": 1, "b": "x"}, {"a": 1, "b": "y"}, {"a": 1, "b": "z"},
+                      {"a": 2, "b": "x"}, {"a": 2, "b": "y"}, {"a": 2, "b": "z"}]
+    names = point_names("base", points)
+    assert names[0] == "base__a_1__b_x" and len(set(names)) == 6
+
+
+@pytest.mark.parametrize("item", ["params.driveline.k", "params.driveline.k=",
+                                  "params.driveline.k=3,,4", "bad key=1,2",
+                                  "params.driveline.k=3,3", "scenario.name=a,b"])
+def test_bad_grid_item_is_a_one_line_error_naming_it(item):
+    with pytest.raises(ScenarioError) as err:
+        parse_grid([item])
+    message = str(err.value)
+    assert "\n" not in message and repr(item) in message
+
+
+@pytest.mark.parametrize("item", ["params.driveline.k=4,-1", "params.driveline.nope=1,2",
+                                  "params.driveline.k=4,abc"])
+def test_bad_grid_value_fails_before_anything_runs_or_is_written(tmp_path, item):
+    """Every point is validated first: a bad value raises ScenarioError and writes nothing."""
+    out = tmp_path / "out"
+    with pytest.raises(ScenarioError) as err:
+        run_sweep(SCENARIO, parse_grid([item]), out, jobs=2, progress=False, overrides=BASE)
+    assert "\n" not in str(err.value) and "params.driveline." in str(err.value)
+    assert not out.exists()
+
+
+def test_one_run_directory_per_point(sweep):
+    grid, csv_path, rows = sweep
+    sweep_dir = csv_path.parent
+    assert sweep_dir.name == "speed_principle__sweep"
+    dirs = sorted(p.name for p in sweep_dir.iterdir() if p.is_dir())
+    assert dirs == sorted(r["point"] for r in rows) and len(dirs) == 6
+    for name in dirs:
+        for file in ("telemetry.csv", "summary.json", "params.json"):
+            assert (sweep_dir / name / file).stat().st_size > 0
+        assert not (sweep_dir / name / "recording.rrd").exists()  # off by default in sweeps
+
+
+def test_sweep_csv_has_one_ok_row_per_point_in_grid_order(sweep):
+    grid, _, rows = sweep
+    assert len(rows) == 6
+    assert list(rows[0])[:4] == ["point", "inputs.right_shaft_speed_rpm", "params.driveline.k",
+                                 "status"]
+    expected = [(f"[[0, 0], [0.5, {n}]]", repr(k) if isinstance(k, float) else str(k))
+                for n in RIGHT_SPEEDS for k in K_VALUES]
+    assert [(r["inputs.right_shaft_speed_rpm"], r["params.driveline.k"]) for r in rows] == expected
+    assert all(r["status"] == "ok" for r in rows)
+    assert all(float(r["wall_s"]) > 0 and float(r["real_time_factor"]) > 0 for r in rows)
+
+
+def test_each_point_params_json_holds_its_grid_values(sweep):
+    grid, csv_path, rows = sweep
+    for point, row in zip(grid_points(grid), rows):
+        params = json.loads((csv_path.parent / row["point"] / "params.json").read_text())
+        assert params["scenario"]["name"] == row["point"]
+        assert params["params"]["driveline"]["k"] == point["params.driveline.k"]
+        assert params["inputs"]["right_shaft_speed_rpm"] == point["inputs.right_shaft_speed_rpm"]
+        assert params["scenario"]["duration_s"] == 1.2  # the base overrides apply to every point
+
+
+def test_tv_motor_speed_of_every_point_follows_eq10(sweep):
+    """N_tv = -(1+k) dN / 2 for each point's own k and dN (eq. 10, signed form)."""
+    grid, csv_path, rows = sweep
+    for point, row in zip(grid_points(grid), rows):
+        summary = json.loads((csv_path.parent / row["point"] / "summary.json").read_text())
+        k = point["params.driveline.k"]
+        dn = point["inputs.right_shaft_speed_rpm"][-1][1] - 500.0
+        final = summary["checkpoints"][-1]
+        assert final["time_s"] == pytest.approx(1.2)
+        assert final["tv_motor_speed_rpm"] == pytest.approx(-(1 + k) * dn / 2, rel=1e-4)
+        # and against the measured speed difference (the constraint, still settling: soft)
+        measured_dn = final["shaft_speed_difference_rpm"]
+        assert final["tv_motor_speed_rpm"] == pytest.approx(-(1 + k) * measured_dn / 2, rel=1e-6)
+
+
+def test_existing_sweep_directory_needs_force(sweep):
+    grid, csv_path, _ = sweep
+    with pytest.raises(ScenarioError, match="--force"):
+        run_sweep(SCENARIO, grid, csv_path.parent.parent, jobs=1, progress=False, overrides=BASE)
+
+
+class SerialExecutor:
+    """A backend other than the process pool: anything with map(fn, items) will do."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def map(self, fn, items):
+        for item in reversed(items):  # completion order need not be grid order
+            self.calls += 1
+            yield fn(item)
+
+
+def test_another_executor_backend_drops_in_and_rows_stay_in_grid_order(tmp_path):
+    executor = SerialExecutor()
+    grid = parse_grid(["params.driveline.k=3,4"])
+    csv_path = run_sweep(SCENARIO, grid, tmp_path, jobs=1, executor=executor, progress=False,
+                         overrides=BASE, name="serial")
+    with open(csv_path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert executor.calls == 2 and csv_path.parent.name == "serial"
+    assert [r["params.driveline.k"] for r in rows] == ["3", "4"]
+    assert [r["status"] for r in rows] == ["ok", "ok"] and sweep_exit_code(csv_path) == 0
