@@ -498,10 +498,10 @@ def _scene_view(kind: str) -> rrb.Spatial3DView:
         return rrb.Spatial3DView(name="TVDa on the bench", origin=f"/{ROOT}",
                                  eye_controls=rrb.EyeControls3D(position=(1.6, -1.4, 0.9),
                                                                 look_target=(0.0, 0.0, 0.0)))
-    return rrb.Spatial3DView(name="car", origin=f"/{ROOT}",
-                             eye_controls=rrb.EyeControls3D(position=(-7.0, -6.0, 4.0),
-                                                            look_target=(0.0, 0.0, 0.5),
-                                                            tracking_entity=f"/{ROOT}/chassis"))
+    # the chassis is the view's reference frame: the car stays in view, the world moves
+    return rrb.Spatial3DView(name="car", origin=f"/{ROOT}/chassis", contents=[f"/{ROOT}/**"],
+                             eye_controls=rrb.EyeControls3D(position=(-6.0, -5.0, 3.0),
+                                                            look_target=(0.0, 0.0, 0.0)))
 
 
 def _path_view() -> rrb.Spatial3DView:
