@@ -244,3 +244,18 @@ def test_vehicle_scenario_runs_without_warning(path, tmp_path):
 
     result = run(load_scenario(path), RunOptions(out_dir=tmp_path, rerun=False, progress=False))
     assert result.status == "ok", result.summary["message"]
+
+
+def test_results_converge_with_the_timestep():
+    """Halving the timestep (1 ms -> 0.5 ms) changes speed and yaw rate of a 4 s accelerating
+    turn by less than 0.1 %: the 1 ms results are converged."""
+    def final(dt):
+        plant = VehiclePlant(vehicle_scenario(
+            duration_s=4.0, initial_speed_kmh=40.0, timestep_s=dt,
+            inputs={"main_motor_torque_Nm": [[0.0, 60.0]],
+                    "front_wheel_angle_deg": [[0.0, 0.0], [1.0, 3.0]]}))
+        run = drive(plant, 4.0, every_s=0.1)
+        return run["speed_kmh"][-1], run["yaw_rate_deg_s"][-1]
+    coarse, fine = final(1e-3), final(5e-4)
+    assert coarse[0] == pytest.approx(fine[0], rel=1e-3)
+    assert coarse[1] == pytest.approx(fine[1], rel=1e-3)
