@@ -22,6 +22,13 @@
   tvda_mj/tire.py, applied at the contact point. ISO 8855 axes: x forward, y
   left, z up; the chassis frame origin is the car's centre of mass at rest.
 
+  Values that live only here (not parameters; assumptions, with their role):
+    steering servos kp 20000 N m/rad, critically damped: hold the Ackermann
+      angles within 0.1 % (tested); knuckle 0.5 kg; upright inertia 0.3 kg m^2;
+    tyre contact solref 0.01 s (a ~10-15 Hz wheel-hop mode, realistic for a
+      car tyre) and solimp 0.95-0.99: about 0.5 mm static penetration;
+    anti-roll bars and springs: defaults of params.suspension (rewritten);
+    suspension travel +-0.25 m; steering range +-0.7 rad.
   Values here are Table 1 defaults; tvda_mj/model.py rewrites positions,
   masses, inertias, springs and dampers from the scenario's parameters and sets
   the chassis mass and inertia so the whole car has Table 1's mass, CG and yaw

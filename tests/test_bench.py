@@ -1,7 +1,12 @@
 """The bench (Fig. 5 and 7) against the closed-form theory of section 2.2.
 
 Each test runs the MuJoCo rig to steady state and compares one measured
-quantity with eq. (3), (7), (10) or (11). Relative error 1e-4 or better.
+quantity with eq. (3), (7), (10) or (11), evaluated at the measured inputs
+(shaft speeds, motor torques): relative error 1e-6. The gear couplings are
+MuJoCo constraints solved to 1e-10; what remains after 1.5 s is the last trace
+of the settling transient of the slowest set-up (k = 8, 3e-7); the held-shaft
+torque tests reach 1e-15. The paper-figure tests compare with the commanded
+speeds instead, at 1e-4.
 """
 
 from __future__ import annotations
@@ -14,7 +19,8 @@ from tvda_mj.rig import RigPlant
 
 from conftest import rig_scenario, settle
 
-REL = 1e-4
+REL = 1e-6
+REL_COMMANDED = 1e-4
 
 # (k, i1, i2): the paper's Table 1 first, then others; i3 from eq. (8).
 DRIVELINES = [(4.0, 3.0, 3.0), (2.0, 3.0, 3.0), (3.0, 2.5, 3.5), (6.0, 4.0, 2.0), (8.0, 3.2, 2.8)]
@@ -44,13 +50,15 @@ def held_rig(k, i1, i2, t_main, t_tv, i3=None):
 def test_tv_motor_speed_follows_eq10(k, i1, i2, delta_rpm, rel_error):
     """N_tv = -(1+k) dN/2 (eq. 10, signed as Fig. 6) at steady state."""
     row = settle(speed_rig(k, i1, i2, 500.0 - delta_rpm / 2, 500.0 + delta_rpm / 2), 1.5)
-    assert rel_error(row["tv_motor_speed_rpm"], theory.tv_motor_speed_criterion(delta_rpm, k)) < REL
+    measured_dn = row["shaft_speed_difference_rpm"]
+    assert rel_error(measured_dn, delta_rpm) < REL_COMMANDED  # the dynamometers did their job
+    assert rel_error(row["tv_motor_speed_rpm"], theory.tv_motor_speed_criterion(measured_dn, k)) < REL
 
 
 def test_paper_fig6_tv_motor_at_minus_125_rpm(rel_error):
     """Fig. 6: dN = 50 rpm with k = 4 puts the TV motor at -125 rpm."""
     row = settle(speed_rig(4.0, 3.0, 3.0, 475.0, 525.0), 1.5)
-    assert rel_error(row["tv_motor_speed_rpm"], -125.0) < REL
+    assert rel_error(row["tv_motor_speed_rpm"], -125.0) < REL_COMMANDED
 
 
 @pytest.mark.parametrize("k,i1,i2", DRIVELINES)
@@ -65,7 +73,9 @@ def test_tv_motor_still_when_shafts_turn_equally(k, i1, i2):
 def test_main_motor_speed_follows_eq1(k, i1, i2, rel_error):
     """N_m = i1 i2 (N_left + N_right)/2 (eq. 1)."""
     row = settle(speed_rig(k, i1, i2, 430.0, 470.0), 1.5)
-    assert rel_error(row["main_motor_speed_rpm"], i1 * i2 * 450.0) < REL
+    expected = theory.main_motor_speed_from_shafts(row["left_shaft_speed_rpm"],
+                                                   row["right_shaft_speed_rpm"], i1, i2)
+    assert rel_error(row["main_motor_speed_rpm"], expected) < REL
 
 
 @pytest.mark.parametrize("k,i1,i2", DRIVELINES)
@@ -73,7 +83,8 @@ def test_ring_speed_follows_eq2(k, i1, i2, rel_error):
     """N_R = i3 N_m / i1 (eq. 2)."""
     row = settle(speed_rig(k, i1, i2, 430.0, 470.0), 1.5)
     i3 = theory.i3_design_criterion(k, i2)
-    assert rel_error(row["ring_speed_rpm"], theory.ring_speed(i1 * i2 * 450.0, i1, i3)) < REL
+    expected = theory.ring_speed(row["main_motor_speed_rpm"], i1, i3)
+    assert rel_error(row["ring_speed_rpm"], expected) < REL
 
 
 @pytest.mark.parametrize("k,i1,i2", DRIVELINES)
@@ -105,8 +116,8 @@ def test_torque_split_holds_while_shafts_turn_at_different_speeds(rel_error):
                       inputs={"main_motor_torque_Nm": [[0.0, 0.0], [0.5, 120.0]],
                               "tv_motor_torque_Nm": [[0.0, 0.0], [0.5, -25.0]]})
     row = settle(plant, 2.0)
-    assert rel_error(row["shaft_torque_difference_Nm"], 5.0 * -25.0) < REL
-    assert rel_error(row["shaft_torque_sum_Nm"], 9.0 * 120.0) < REL
+    assert rel_error(row["shaft_torque_difference_Nm"], 5.0 * -25.0) < REL_COMMANDED
+    assert rel_error(row["shaft_torque_sum_Nm"], 9.0 * 120.0) < REL_COMMANDED
 
 
 def test_off_criterion_tv_motor_speed_follows_eq3(rel_error):
@@ -115,8 +126,12 @@ def test_off_criterion_tv_motor_speed_follows_eq3(rel_error):
     plant = speed_rig(4.0, 3.0, 3.0, 500.0, 500.0, extra_params={"driveline": {
         "k": 4.0, "i1": 3.0, "i2": 3.0, "i3": I3_TABLE1}})
     row = settle(plant, 1.5)
-    expected = theory.tv_motor_speed(4500.0, 0.0, 4.0, 3.0, 3.0, I3_TABLE1)
-    assert expected == pytest.approx(-0.04 * 500.0, rel=1e-12)
+    assert theory.tv_motor_speed(4500.0, 0.0, 4.0, 3.0, 3.0, I3_TABLE1) == pytest.approx(
+        -0.04 * 500.0, rel=1e-12)
+    expected = theory.tv_motor_speed_from_shafts(row["left_shaft_speed_rpm"],
+                                                 row["right_shaft_speed_rpm"], 4.0, 3.0, 3.0,
+                                                 I3_TABLE1)
+    assert rel_error(expected, -0.04 * 500.0) < REL_COMMANDED
     assert rel_error(row["tv_motor_speed_rpm"], expected) < REL
 
 
@@ -125,7 +140,9 @@ def test_off_criterion_tv_motor_speed_in_a_turn_follows_eq3(rel_error):
     plant = speed_rig(4.0, 3.0, 3.0, 475.0, 525.0, extra_params={"driveline": {
         "k": 4.0, "i1": 3.0, "i2": 3.0, "i3": I3_TABLE1}})
     row = settle(plant, 1.5)
-    expected = theory.tv_motor_speed(4500.0, 50.0, 4.0, 3.0, 3.0, I3_TABLE1)
+    expected = theory.tv_motor_speed_from_shafts(row["left_shaft_speed_rpm"],
+                                                 row["right_shaft_speed_rpm"], 4.0, 3.0, 3.0,
+                                                 I3_TABLE1)
     assert rel_error(row["tv_motor_speed_rpm"], expected) < REL
 
 

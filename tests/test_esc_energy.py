@@ -105,9 +105,25 @@ def test_energy_balance_closes(turns, mode):
     assert abs(balance["residual_fraction_of_work_in"]) < 1e-3
 
 
-def test_esc_brake_energy_is_the_brake_work(turns):
-    """ESC's brake energy equals the integral of brake torque times wheel speed (1 %)."""
-    run = turns["esc"][1]
-    omega = run["rl_speed_rpm"] * np.pi / 30.0
-    work = np.trapezoid(run["rl_brake_torque_Nm"] * np.abs(omega), run["time_s"])
-    assert run["brake_energy_J"][-1] == pytest.approx(work, rel=0.01)
+def test_brake_energy_is_brake_torque_times_wheel_rotation():
+    """A constant 100 N m ESC brake on the left rear wheel for 2 s dissipates
+    E = T_b (theta_end - theta_start) (0.5 %: the brake acts from the second step)."""
+    plant = VehiclePlant(vehicle_scenario(
+        duration_s=2.0, initial_speed_kmh=50.0, params={"control": {"yaw_mode": "esc"}},
+        inputs={"main_motor_torque_Nm": [[0.0, 30.0]],
+                "wheel_torque_difference_Nm": [[0.0, DT_NM]]}))
+    qadr = plant.model.joint("rl_spin").qposadr[0]
+    theta0 = float(plant.data.qpos[qadr])
+    run = drive(plant, 2.0)
+    rotation = float(plant.data.qpos[qadr]) - theta0
+    assert rotation > 50.0  # the wheel keeps rolling: the brake slips
+    assert run["brake_energy_J"][-1] == pytest.approx(-DT_NM * rotation, rel=5e-3)
+
+
+def test_gear_couplings_hold_while_a_wheel_is_braked(turns):
+    """Friction loss on the coupled wheel joint (the brake) leaves the 1:1 shaft coupling
+    intact: wheel and half-shaft angles differ by less than 1e-4 rad."""
+    plant = turns["esc"][0]
+    m, d = plant.model, plant.data
+    gap = d.qpos[m.joint("rl_spin").qposadr[0]] - d.qpos[m.joint("axle/left_shaft").qposadr[0]]
+    assert abs(gap) < 1e-4

@@ -190,7 +190,8 @@ def test_tv_torque_leaves_total_drive_torque_unchanged(turns):
 
 def test_tv_torque_sets_the_wheel_torque_difference(turns):
     """In the car as on the bench, T_left - T_right = (1+k) T_tv (1 %: wheel inertia)."""
-    for tv, run in turns.items():
+    for tv in (-15.0, 15.0):
+        run = turns[tv]
         diff0 = turns[0.0]["shaft_torque_difference_Nm"][-1]
         change = run["shaft_torque_difference_Nm"][-1] - diff0
         assert change == pytest.approx((1 + P.driveline.k) * tv, abs=0.01 * 5 * 15)

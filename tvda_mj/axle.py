@@ -17,9 +17,8 @@ import mujoco
 import numpy as np
 
 from . import theory
-from .params import DrivelineParams
+from .params import RPM_PER_RAD_S, DrivelineParams
 
-RPM_PER_RAD_S = 30.0 / math.pi
 
 SPEED_SENSORS = ("main_motor_speed", "second_axle_speed", "housing_speed", "ring_speed",
                  "tv_motor_speed", "left_shaft_speed", "right_shaft_speed")
@@ -65,7 +64,10 @@ class AxleProbe:
         out = []
         for eq_id in self.coupling_eq:
             row = rows[ids == eq_id]
-            out.append(float(d.efc_force[row[0]]) if row.size else 0.0)
+            if not row.size:  # a coupling that is not active measures nothing
+                raise RuntimeError(f"half-shaft coupling {COUPLINGS[len(out)]} has no "
+                                   "constraint row: is it active?")
+            out.append(float(d.efc_force[row[0]]))
         return out[0], out[1]
 
 

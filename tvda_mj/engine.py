@@ -25,9 +25,9 @@ from __future__ import annotations
 
 import math
 
-from .params import EngineParams
+from .params import RPM_PER_RAD_S, EngineParams
 
-_RAD_S_PER_RPM = math.pi / 30.0
+_RAD_S_PER_RPM = 1.0 / RPM_PER_RAD_S
 
 
 def full_load_torque_Nm(p: EngineParams, speed_rad_s: float) -> float:

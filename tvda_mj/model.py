@@ -26,7 +26,7 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 from dm_control import mjcf  # noqa: E402
 
-from .params import G_M_S2, DrivelineParams, ParameterError, Params  # noqa: E402
+from .params import G_M_S2, WHEELS, DrivelineParams, ParameterError, Params  # noqa: E402
 
 MJCF_DIR = Path(__file__).resolve().parent.parent / "mjcf"
 AXLE_XML = MJCF_DIR / "axle.xml"
@@ -208,7 +208,6 @@ def build_rig(params: Params, timestep_s: float) -> mujoco.MjModel:
     return compile_mjcf(build_rig_mjcf(params, timestep_s))
 
 
-WHEELS = ("fl", "fr", "rl", "rr")
 
 
 def _set_corner_geometry(root: mjcf.RootElement, params: Params) -> None:
@@ -236,10 +235,11 @@ def _set_corner_geometry(root: mjcf.RootElement, params: Params) -> None:
 
 def _set_suspension(root: mjcf.RootElement, params: Params) -> None:
     """Springs, dampers and the preload that makes the design pose static equilibrium."""
+    from .vehicle_theory import static_axle_wheel_loads_N
+
     v, s = params.vehicle, params.suspension
-    length = v.wheelbase_m
-    static = {"f": v.mass_kg * G_M_S2 * v.cg_to_rear_axle_m / (2 * length),
-              "r": v.mass_kg * G_M_S2 * v.cg_to_front_axle_m / (2 * length)}
+    front, rear = static_axle_wheel_loads_N(v.mass_kg, v.cg_to_front_axle_m, v.cg_to_rear_axle_m)
+    static = {"f": front, "r": rear}
     spring = {"f": s.front_spring_N_per_m, "r": s.rear_spring_N_per_m}
     damper = {"f": s.front_damper_N_s_per_m, "r": s.rear_damper_N_s_per_m}
     for w in WHEELS:
@@ -290,9 +290,13 @@ def _balance_chassis(root: mjcf.RootElement, params: Params) -> None:
     own = target - inertia_others - m_chassis * (com @ com * np.eye(3) - np.outer(com, com))
     eig = np.linalg.eigvalsh(own)
     if eig.min() <= 0 or 2 * eig.max() >= eig.sum():
-        raise ParameterError("vehicle.yaw_inertia_kg_m2", v.yaw_inertia_kg_m2,
-                             "with the roll and pitch inertias it must leave the chassis a "
-                             "physical inertia after wheels, uprights and axle are counted")
+        raise ParameterError(
+            "vehicle.roll/pitch/yaw_inertia_kg_m2", (v.roll_inertia_kg_m2, v.pitch_inertia_kg_m2,
+                                                      v.yaw_inertia_kg_m2),
+            f"with cg_height_m = {v.cg_height_m:g} and L_f = {v.cg_to_front_axle_m:g} they leave "
+            f"the chassis a non-physical inertia tensor (principal moments "
+            f"{', '.join(f'{e:.4g}' for e in eig)} kg m^2) once the wheels, uprights and axle "
+            "are counted: raise the inertias or lower the CG")
     chassis.inertial.mass = m_chassis
     chassis.inertial.pos = com
     chassis.inertial.fullinertia = [own[0, 0], own[1, 1], own[2, 2], own[0, 1], own[0, 2],

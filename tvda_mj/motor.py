@@ -70,11 +70,11 @@ from __future__ import annotations
 
 import math
 
-from .params import MotorParams
+from .params import RPM_PER_RAD_S, MotorParams
 
 __all__ = ["envelope_torque_Nm", "Motor", "SpeedController"]
 
-_RAD_S_PER_RPM = math.pi / 30.0
+_RAD_S_PER_RPM = 1.0 / RPM_PER_RAD_S
 
 
 def envelope_torque_Nm(params: MotorParams, speed_rad_s: float) -> float:

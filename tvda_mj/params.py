@@ -20,6 +20,12 @@ from typing import Any
 G_M_S2 = 9.81
 """Gravitational acceleration g, m/s^2 (the value of the paper's source [26])."""
 
+RPM_PER_RAD_S = 30.0 / math.pi
+"""rpm per rad/s."""
+
+WHEELS = ("fl", "fr", "rl", "rr")
+"""Wheel order everywhere: front left, front right, rear left, rear right."""
+
 
 class ParameterError(ValueError):
     """A parameter outside its allowed range or of the wrong type."""
@@ -209,7 +215,7 @@ class MotorParams:
     @property
     def base_speed_rpm(self) -> float:
         """Corner of the envelope: peak torque up to here, peak power above."""
-        return self.peak_power_W / self.peak_torque_Nm * 30.0 / math.pi
+        return self.peak_power_W / self.peak_torque_Nm * RPM_PER_RAD_S
 
 
 def main_motor_table2() -> MotorParams:
@@ -269,7 +275,8 @@ class TireParams:
     c_x: float = param(2.0 / math.pi, "C = 2/pi: eq. (26) saturates at lambda F_z", gt=0.0, le=2.0)
     e_x: float = param(-2.0, "assumption: 88 % of lambda F_z at 10 % slip, 95 % at 20 %",
                        ge=-20.0, le=1.0)
-    b_y: float = param(20.4, "assumption: cornering stiffness C B = 13.0 F_z per rad (rear "
+    b_y: float = param(20.4, "assumption, per rad of slip angle: cornering stiffness "
+                       "C B = 13.0 F_z per rad (rear "
                        "default; front 16.5 -> 10.5 F_z/rad, an effective value that "
                        "lumps steering compliance and gives mild understeer)", gt=0.0, le=200.0)
     c_y: float = param(2.0 / math.pi, "C = 2/pi: eq. (26) saturates at lambda F_z", gt=0.0, le=2.0)

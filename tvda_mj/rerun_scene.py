@@ -42,9 +42,11 @@ from collections.abc import Sequence
 
 import mujoco
 import numpy as np
+
 import rerun as rr
 import rerun.blueprint as rrb
 
+from .params import WHEELS
 from .telemetry import ENTITY_ROOT as TELEMETRY_ROOT
 from .telemetry import TIMELINE
 
@@ -58,7 +60,6 @@ ARROW_LENGTH_AT_STATIC_LOAD_M = 0.5
 SPIN_MARKER_RGBA = (1.0, 0.78, 0.0, 1.0)
 WHEEL_ARROW_RGBA = ((0.95, 0.35, 0.1, 1.0), (0.95, 0.75, 0.1, 1.0),
                     (0.2, 0.6, 0.95, 1.0), (0.5, 0.3, 0.9, 1.0))
-WHEELS = ("fl", "fr", "rl", "rr")
 
 _UNSAFE = re.compile(r"[^A-Za-z0-9_\-]+")
 

@@ -63,6 +63,8 @@ MAX_TIMESTEP_S = 0.01
 gear couplings' softness scales with the step); beyond it the tyre deflection
 and steering modes are no longer resolved."""
 MAX_DURATION_S = 3600.0
+MIN_TIMESTEP_S = 1e-5
+"""Smallest timestep accepted (an hour of simulation is then 3.6e8 steps)."""
 
 
 class ScenarioError(ValueError):
@@ -221,12 +223,13 @@ def validate(raw: dict[str, Any], origin: str, overrides: tuple[str, ...] = ()) 
         raise ScenarioError(f"{origin}: scenario.model = {model!r}: must be one of "
                             + ", ".join(repr(m) for m in MODELS))
     duration = _number(origin, "scenario.duration_s", sc["duration_s"], gt=0.0, le=MAX_DURATION_S)
-    timestep = _number(origin, "scenario.timestep_s", sc["timestep_s"], gt=0.0, le=MAX_TIMESTEP_S)
+    timestep = _number(origin, "scenario.timestep_s", sc["timestep_s"], ge=MIN_TIMESTEP_S,
+                       le=MAX_TIMESTEP_S)
     if duration < timestep:
         raise ScenarioError(f"{origin}: scenario.duration_s = {duration!r}: must be at least "
                             f"one timestep ({timestep:g} s)")
-    log_rate = _number(origin, "scenario.log_rate_hz", sc["log_rate_hz"], gt=0.0,
-                       le=1.0 / timestep * (1 + 1e-9))
+    log_rate = _number(origin, "scenario.log_rate_hz", sc["log_rate_hz"],
+                       ge=1.0 / duration, le=1.0 / timestep * (1 + 1e-9))
     description = _string(origin, "scenario.description", sc.get("description", ""))
     summary_times = sc.get("summary_times_s", [duration])
     if not isinstance(summary_times, list) or not summary_times:

@@ -70,13 +70,29 @@ def prepare_run_dir(scenario: Scenario, options: RunOptions) -> Path:
         ScenarioError: if it exists with results and --force was not given.
     """
     run_dir = Path(options.out_dir) / scenario.name
-    if run_dir.exists() and any(run_dir.iterdir()):
-        if not options.force:
-            raise ScenarioError(f"{run_dir}: a run directory with results exists; pass --force "
-                                "to overwrite it or --out DIR to write elsewhere")
-        shutil.rmtree(run_dir)
-    run_dir.mkdir(parents=True, exist_ok=True)
+    try:
+        if run_dir.exists() and any(run_dir.iterdir()):
+            if not options.force:
+                raise ScenarioError(f"{run_dir}: a run directory with results exists; pass "
+                                    "--force to overwrite it or --out DIR to write elsewhere")
+            shutil.rmtree(run_dir)
+        run_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ScenarioError(f"--out {options.out_dir}: cannot make the run directory "
+                            f"{run_dir} ({err.strerror or err})") from None
     return run_dir
+
+
+def layout_kind(scenario: Scenario) -> str:
+    """Which Rerun layout fits the scenario: bench, steering, mu_split or esc."""
+    if scenario.model == "rig":
+        return "bench"
+    p = scenario.params
+    if p.control.yaw_mode in ("tvda", "esc"):
+        return "esc"
+    if p.road.mu_left != p.road.mu_right:
+        return "mu_split"
+    return "steering"
 
 
 def write_json_atomic(path: Path, obj: Any) -> None:
@@ -118,13 +134,19 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
     sinks: list[Any] = [CsvSink(run_dir / "telemetry.csv", columns)]
     observers: list[RerunSink] = []
     if options.rerun or options.spawn or options.connect_url:
-        from .rerun_scene import kind_of
-
-        rerun_sink = RerunSink(run_dir / "recording.rrd" if options.rerun else None, columns,
-                               recording_name=scenario.name, spawn=options.spawn,
-                               connect_url=options.connect_url, model=plant.model,
-                               kind=kind_of(scenario.name, scenario.model),
-                               spin_slowdown=options.spin_slowdown)
+        try:
+            rerun_sink = RerunSink(run_dir / "recording.rrd" if options.rerun else None, columns,
+                                   recording_name=scenario.name, spawn=options.spawn,
+                                   connect_url=options.connect_url, model=plant.model,
+                                   kind=layout_kind(scenario), spin_slowdown=options.spin_slowdown)
+        except Exception as err:  # noqa: BLE001 - e.g. a bad --connect URL: nothing is written
+            for sink in sinks:
+                sink.close()
+            shutil.rmtree(run_dir, ignore_errors=True)
+            what = (f"--connect {options.connect_url}" if options.connect_url
+                    else "--spawn" if options.spawn else "recording.rrd")
+            reason = str(err).splitlines()[0] if str(err) else type(err).__name__
+            raise ScenarioError(f"cannot open the Rerun recording ({what}): {reason}") from None
         sinks.append(rerun_sink)
         observers.append(rerun_sink)
     model, data = plant.model, plant.data

@@ -34,7 +34,7 @@ __all__ = [
 _KMH_PER_M_S = 3.6
 """km/h per m/s."""
 
-_RPM_PER_KMH_PER_M = 0.377
+_KMH_PER_M_RPM = 0.377
 """The paper's constant of eq. (16): V = 0.377 R_w N (V in km/h, R_w in m, N in rpm),
 0.377 ~ 2 pi 60 / 1000."""
 
@@ -172,7 +172,7 @@ def main_motor_peak_speed_rpm(max_speed_kmh: float, i0: float, wheel_radius_m: f
     Returns:
         The main motor speed at V_max in rpm.
     """
-    return max_speed_kmh * i0 / (_RPM_PER_KMH_PER_M * wheel_radius_m)
+    return max_speed_kmh * i0 / (_KMH_PER_M_RPM * wheel_radius_m)
 
 
 def tv_peak_torque_Nm(main_motor_peak_torque_Nm: float, k: float, i1: float, i2: float) -> float:

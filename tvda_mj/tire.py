@@ -67,8 +67,6 @@ import numpy as np
 
 from .params import TireParams
 
-WHEELS = ("fl", "fr", "rl", "rr")
-"""Wheel order everywhere: front left, front right, rear left, rear right."""
 
 ROLLING_RESISTANCE_FADE_M_S = 0.05
 """Rolling speed over which the rolling-resistance torque fades in (tanh)."""
@@ -107,16 +105,6 @@ def combined_forces(kappa: np.ndarray | float, alpha_rad: np.ndarray | float,
     fx = magic_formula(s_c, fz, lam, p.b_x, p.c_x, p.e_x) * kappa / safe
     fy = magic_formula(np.arctan(s_c), fz, lam, p.b_y, p.c_y, p.e_y) * tan_alpha / safe
     return fx, fy
-
-
-def slip_ratio(omega_rad_s: float, wheel_radius_m: float, vx_m_s: float) -> float:
-    """Eq. (25): s = (R_w omega - V_x) / V_x (steady state, V_x != 0)."""
-    return (wheel_radius_m * omega_rad_s - vx_m_s) / vx_m_s
-
-
-def slip_angle_rad(vx_m_s: float, vy_m_s: float) -> float:
-    """Eq. (30)-(31) in the wheel's own frame: alpha = -arctan(V_y / V_x)."""
-    return -math.atan2(vy_m_s, abs(vx_m_s))
 
 
 class TireSet:

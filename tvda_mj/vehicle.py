@@ -28,12 +28,13 @@ import numpy as np
 from . import theory
 from .axle import RPM_PER_RAD_S, AxleProbe, driveline_warnings
 from .energy import EnergyLedger
-from .model import AXLE_PREFIX, WHEELS, build_vehicle
+from .model import AXLE_PREFIX, build_vehicle
+from .params import WHEELS
 from .engine import Engine
 from .motor import Motor, SpeedController, envelope_torque_Nm
 from .scenario import Scenario, ScenarioError
 from .tire import TireSet
-from .vehicle_theory import G_M_S2, ackermann_angles_rad
+from .vehicle_theory import G_M_S2, ackermann_angles_rad, static_axle_wheel_loads_N
 
 KMH_PER_M_S = 3.6
 
@@ -68,7 +69,7 @@ def tyre_mode_rad_s(params) -> float:
     (slip stiffness C B lambda F_z over the relaxation length) on a front wheel's spin
     inertia, at mu 1.5 and the static front load."""
     v = params.vehicle
-    fz = v.mass_kg * G_M_S2 * v.cg_to_rear_axle_m / (2.0 * v.wheelbase_m)
+    fz, _ = static_axle_wheel_loads_N(v.mass_kg, v.cg_to_front_axle_m, v.cg_to_rear_axle_m)
     t = params.tire_front
     stiffness = 1.5 * fz * t.c_x * t.b_x / t.relaxation_length_x_m * v.wheel_radius_m ** 2
     return math.sqrt(stiffness / v.wheel_inertia_kg_m2)
@@ -165,7 +166,10 @@ class VehiclePlant:
         self._yaw_unwrapped = 0.0
         self._max_speed_kmh = 0.0
         rows = scenario.steady_window_s / (scenario.log_every_steps * dt)
-        self._path: deque[tuple[float, float, float]] = deque(maxlen=int(rows) + 2)
+        # logged rows plus checkpoint rows may land in the window
+        self._path: deque[tuple[float, float, float]] = deque(
+            maxlen=int(rows) + 2 + len(scenario.summary_times_s))
+        self._t_s = 0.0
         self._set_initial_state(scenario.initial_speed_kmh / KMH_PER_M_S)
 
     # -- set-up -------------------------------------------------------------------
@@ -195,6 +199,8 @@ class VehiclePlant:
         """One step from t_s (see the module docstring)."""
         m, d = self.model, self.data
         mujoco.mj_step1(m, d)
+        self._t_s = t_s
+        self._unwrap_yaw()
         self.energy.state(float(d.energy[1]), float(d.energy[0]))
         self._qvel0[:] = d.qvel
         self._controls(t_s)
@@ -207,6 +213,8 @@ class VehiclePlant:
         """Controls, tyre forces and derived quantities at the final instant, no step."""
         m, d = self.model, self.data
         mujoco.mj_step1(m, d)
+        self._t_s = t_s
+        self._unwrap_yaw()
         self.energy.state(float(d.energy[1]), float(d.energy[0]))
         self._controls(t_s)
         self._tire_callback()
@@ -334,11 +342,14 @@ class VehiclePlant:
 
     # -- measurements -------------------------------------------------------------
 
-    def _yaw_rad(self) -> float:
-        w, x, y, z = self.data.sensordata[self._quat: self._quat + 4]
+    def _unwrap_yaw(self) -> None:
+        """Continuous heading: unwrapped every step, whatever the log rate."""
+        w, x, y, z = self.data.sensordata[self._quat: self._quat + 4].tolist()
         yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
         turns = round((self._yaw_unwrapped - yaw) / (2.0 * math.pi))
         self._yaw_unwrapped = yaw + 2.0 * math.pi * turns
+
+    def _yaw_rad(self) -> float:
         return self._yaw_unwrapped
 
     def read(self, out: np.ndarray) -> None:
@@ -370,7 +381,7 @@ class VehiclePlant:
                        mm.source_energy_J, tv.elec_energy_J, mm.mech_energy_J, tv.mech_energy_J,
                        self.energy.totals["brake_loss_J"])
         self._max_speed_kmh = max(self._max_speed_kmh, speed_kmh)
-        self._path.append((d.time, x, y))
+        self._path.append((self._t_s, x, y))
 
     def checkpoint(self, row: dict[str, float]) -> dict[str, float]:
         """Headline figures at one instant."""
@@ -414,6 +425,11 @@ class VehiclePlant:
         """Static warnings about the set-up (known before the run)."""
         out = driveline_warnings(self.params.driveline)
         dt = self.scenario.timestep_s
+        contact_timeconst = float(self.model.geom_solref[self.model.geom("fl_tire").id, 0])
+        if 2.0 * dt > contact_timeconst:
+            out.append(f"scenario.timestep_s = {dt:g}: MuJoCo raises the tyre contacts' "
+                       f"solref timeconst {contact_timeconst:g} s to 2 x timestep = {2 * dt:g} s "
+                       "(a softer vertical tyre)")
         omega = tyre_mode_rad_s(self.params)
         if dt > ACCURATE_TIMESTEP_S or omega * dt > 2.0:
             out.append(f"scenario.timestep_s = {dt:g}: the tyre deflection on the wheel inertia "

@@ -11,7 +11,7 @@ import math
 
 from .params import G_M_S2
 
-__all__ = ["G_M_S2", "ackermann_angles_rad", "ackermann_wheel_speeds",
+__all__ = ["G_M_S2", "ackermann_angles_rad", "ackermann_wheel_speeds", "static_axle_wheel_loads_N",
            "quasi_static_wheel_loads_N", "understeer_gradient_s2_per_m", "bicycle_yaw_rate_rad_s"]
 
 
@@ -46,6 +46,14 @@ def ackermann_wheel_speeds(speed_m_s: float, delta_rad: float, wheelbase_m: floa
             speed_m_s * (r_rear + half) / r_cg)
 
 
+def static_axle_wheel_loads_N(mass_kg: float, cg_to_front_m: float,
+                              cg_to_rear_m: float) -> tuple[float, float]:
+    """Static load of one front and one rear wheel: m g L_r / 2L and m g L_f / 2L."""
+    length = cg_to_front_m + cg_to_rear_m
+    return (mass_kg * G_M_S2 * cg_to_rear_m / (2.0 * length),
+            mass_kg * G_M_S2 * cg_to_front_m / (2.0 * length))
+
+
 def quasi_static_wheel_loads_N(mass_kg: float, cg_to_front_m: float, cg_to_rear_m: float,
                                track_m: float, cg_height_m: float, accel_x_m_s2: float,
                                accel_y_m_s2: float) -> tuple[float, float, float, float]:
@@ -61,8 +69,7 @@ def quasi_static_wheel_loads_N(mass_kg: float, cg_to_front_m: float, cg_to_rear_
     """
     length = cg_to_front_m + cg_to_rear_m
     m, h = mass_kg, cg_height_m
-    static_front = m * G_M_S2 * cg_to_rear_m / (2.0 * length)
-    static_rear = m * G_M_S2 * cg_to_front_m / (2.0 * length)
+    static_front, static_rear = static_axle_wheel_loads_N(mass_kg, cg_to_front_m, cg_to_rear_m)
     d_long = m * accel_x_m_s2 * h / (2.0 * length)
     d_lat_front = m * accel_y_m_s2 * h * cg_to_rear_m / (track_m * length)
     d_lat_rear = m * accel_y_m_s2 * h * cg_to_front_m / (track_m * length)
