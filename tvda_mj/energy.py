@@ -35,11 +35,12 @@ class EnergyLedger:
     totals: dict[str, float] = field(default_factory=lambda: dict.fromkeys(TERMS_IN + TERMS_LOSS,
                                                                            0.0))
 
-    def add(self, powers_W: dict[str, float]) -> None:
-        """Integrate one step of powers (losses as positive dissipated power)."""
+    def add(self, *powers_W: float) -> None:
+        """Integrate one step of powers, in the order TERMS_IN + TERMS_LOSS (losses as
+        positive dissipated power)."""
         dt = self.timestep_s
         totals = self.totals
-        for key, value in powers_W.items():
+        for key, value in zip(TERMS_IN + TERMS_LOSS, powers_W, strict=True):
             totals[key] += value * dt
 
     def state(self, kinetic_J: float, potential_J: float) -> None:

@@ -192,7 +192,8 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
                 status = "diverged"
                 message = f"diverged at t = {step * dt:.6g} s: {_warning_text(warning_counts)}"
                 break
-            emit(step)
+            if step % every == 0 or step == n_steps or step in checkpoint_steps:
+                emit(step)
             if step % 500 == 0:
                 progress.update(step * dt)
     except (KeyboardInterrupt, _Stop):

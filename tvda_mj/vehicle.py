@@ -280,12 +280,17 @@ class VehiclePlant:
         tires = self.tires
         tires.update(vx, vy, omega, self._fz, lam)
         wrench = self._wrench
+        p_tyre = p_roll = 0.0
         for i in range(4):
             hx, hy = heading[i]
             fx, fy = tires.fx_N[i], tires.fy_N[i]
             force_x, force_y = fx * hx - fy * hy, fx * hy + fy * hx
             height = sd[self._center_pos_adr[i] + 2]  # contact point on the plane z = 0
             m_rr = tires.rolling_torque_Nm[i]          # about the spin axis (wheel frame y)
+            # power of the tyre force at its point of application (the ground, h below the
+            # centre): F . (v_centre - omega h); with h = R_w this is F . v_slip of eq. (25)
+            p_tyre -= fx * (vx[i] - height * omega[i]) + fy * vy[i]
+            p_roll -= m_rr * omega[i]
             row = wrench[i]
             row[0], row[1], row[2] = force_x, force_y, 0.0
             row[3] = height * force_y + m_rr * xmat[i][1]
@@ -299,11 +304,7 @@ class VehiclePlant:
                       sd[self._cg_pos + 2] - com[2])
         wrench[4] = [fdx, fdy, 0.0, -az * fdy, az * fdx, ax * fdy - ay * fdx]
         d.xfrc_applied[self._wrench_bodies] = wrench
-        # power of the tyre forces at their point of application (the ground, height h below
-        # the centre): F . (v_centre - omega h); with h = R_w this is F . v_slip of eq. (25)
-        self._p_tyre = -sum(tires.fx_N[i] * (vx[i] - sd[self._center_pos_adr[i] + 2] * omega[i])
-                            + tires.fy_N[i] * vy[i] for i in range(4))
-        self._p_roll = -sum(tires.rolling_torque_Nm[i] * omega[i] for i in range(4))
+        self._p_tyre, self._p_roll = p_tyre, p_roll
         self._p_drag = -(fdx * vx_cg + fdy * vy_cg)
 
     def _read_brakes(self) -> float:
@@ -328,17 +329,12 @@ class VehiclePlant:
         v = self._qvel0
         p_brake = self._read_brakes()
         p_constraint = float(np.dot(v, d.qfrc_constraint))
-        self.energy.add({
-            "main_motor_mech_J": self.main_motor.mech_power_W,
-            "tv_motor_mech_J": self.tv_motor.mech_power_W,
-            "steering_servo_J": float(np.dot(v[self._steer_dof], d.qfrc_actuator[self._steer_dof])),
-            "tyre_slip_loss_J": self._p_tyre,
-            "rolling_resistance_loss_J": self._p_roll,
-            "air_drag_loss_J": self._p_drag,
-            "brake_loss_J": p_brake,
-            "damper_loss_J": float(np.dot(self._damping, v * v)),
-            "constraint_loss_J": -p_constraint - p_brake,
-        })
+        steer = self._steer_dof
+        self.energy.add(
+            self.main_motor.mech_power_W, self.tv_motor.mech_power_W,
+            float(np.dot(v[steer], d.qfrc_actuator[steer])),
+            self._p_tyre, self._p_roll, self._p_drag, p_brake,
+            float(np.dot(self._damping * v, v)), -p_constraint - p_brake)
 
     # -- measurements -------------------------------------------------------------
 
