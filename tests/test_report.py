@@ -146,3 +146,20 @@ def test_package_imports_without_matplotlib():
             "print('ok')")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0 and proc.stdout.strip() == "ok", proc.stderr
+
+
+def test_report_from_short_real_runs_writes_every_figure(tmp_path):
+    """Every paper scenario run for 0.4 s, then `tvda report`: one PNG per paper figure."""
+    from tvda_mj.report import FIGURES
+    from tvda_mj.scenario import find_scenarios, load_scenario
+    from tvda_mj.sim import RunOptions, run
+
+    repo = Path(__file__).resolve().parent.parent
+    for path in find_scenarios(repo / "scenarios"):
+        scenario = load_scenario(path, ["scenario.duration_s=0.4", "scenario.summary_times_s=[0.4]",
+                                        "scenario.steady_window_s=0.4"])
+        result = run(scenario, RunOptions(out_dir=tmp_path / "runs", rerun=False, progress=False))
+        assert result.status == "ok"
+    written = write_report(tmp_path / "runs", tmp_path / "report")
+    assert sorted(p.name for p in written) == sorted(f.filename for f in FIGURES)
+    assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in written)
