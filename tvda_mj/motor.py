@@ -126,9 +126,6 @@ class Motor:
             raise ValueError(f"timestep_s = {timestep_s!r}: must be a positive number")
         self.params = params
         self.timestep_s = float(timestep_s)
-        self._peak_torque_Nm = float(params.peak_torque_Nm)
-        self._peak_power_W = float(params.peak_power_W)
-        self._peak_speed_rad_s = float(params.peak_speed_rpm) * _RAD_S_PER_RPM
         self._efficiency = float(params.efficiency)
         a = 0.5 / params.torque_response_xi_s  # decay rate = damped frequency (1/s)
         ah = a * self.timestep_s
@@ -159,12 +156,7 @@ class Motor:
         return self.elec_energy_J
 
     def _envelope_Nm(self, speed_rad_s: float) -> float:
-        speed = abs(speed_rad_s)
-        if speed > self._peak_speed_rad_s:
-            return 0.0
-        if speed * self._peak_torque_Nm <= self._peak_power_W:
-            return self._peak_torque_Nm
-        return self._peak_power_W / speed
+        return envelope_torque_Nm(self.params, speed_rad_s)
 
     def step(self, command_Nm: float, speed_rad_s: float) -> float:
         """Advance one timestep and return the torque to apply during it.

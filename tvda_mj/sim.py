@@ -149,7 +149,7 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
             raise ScenarioError(f"cannot open the Rerun recording ({what}): {reason}") from None
         sinks.append(rerun_sink)
         observers.append(rerun_sink)
-    model, data = plant.model, plant.data
+    data = plant.data
     dt, n_steps, every = scenario.timestep_s, scenario.n_steps, scenario.log_every_steps
     checkpoint_steps = {min(n_steps, round(t / dt)): t for t in scenario.summary_times_s}
     checkpoints: list[dict[str, Any]] = []

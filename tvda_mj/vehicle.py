@@ -195,30 +195,28 @@ class VehiclePlant:
 
     # -- one step -----------------------------------------------------------------
 
-    def advance(self, t_s: float) -> None:
-        """One step from t_s (see the module docstring)."""
-        m, d = self.model, self.data
-        mujoco.mj_step1(m, d)
+    def _begin_step(self, t_s: float) -> None:
+        """mj_step1 at t_s, then the controls and the tyre callback (steps 1-3 above)."""
+        d = self.data
+        mujoco.mj_step1(self.model, d)
         self._t_s = t_s
         self._unwrap_yaw()
         self.energy.state(float(d.energy[1]), float(d.energy[0]))
         self._qvel0[:] = d.qvel
         self._controls(t_s)
         self._tire_callback()
-        mujoco.mj_step2(m, d)
-        self._fz = d.sensordata[self._load].tolist()
+
+    def advance(self, t_s: float) -> None:
+        """One step from t_s (see the module docstring)."""
+        self._begin_step(t_s)
+        mujoco.mj_step2(self.model, self.data)
+        self._fz = self.data.sensordata[self._load].tolist()
         self._account()
 
     def finish(self, t_s: float) -> None:
         """Controls, tyre forces and derived quantities at the final instant, no step."""
-        m, d = self.model, self.data
-        mujoco.mj_step1(m, d)
-        self._t_s = t_s
-        self._unwrap_yaw()
-        self.energy.state(float(d.energy[1]), float(d.energy[0]))
-        self._controls(t_s)
-        self._tire_callback()
-        mujoco.mj_forward(m, d)
+        self._begin_step(t_s)
+        mujoco.mj_forward(self.model, self.data)
         self._read_brakes()
 
     def _controls(self, t_s: float) -> None:
