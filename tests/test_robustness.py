@@ -32,8 +32,8 @@ def test_divergence_stops_the_run_and_keeps_the_telemetry(tmp_path, monkeypatch)
     scenario = load_scenario(REPO / "scenarios/torque_split.toml")
     real_make = sim.make_plant
 
-    def poisoned(sc):
-        plant = real_make(sc)
+    def poisoned(sc, kernel="auto"):
+        plant = real_make(sc, kernel)
         advance = plant.advance
 
         def advance_then_poison(t):

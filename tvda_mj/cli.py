@@ -13,6 +13,7 @@ from pathlib import Path
 
 from .params import ParameterError
 from .scenario import ScenarioError, find_scenarios, load_scenario
+from .stepping import KERNEL_HELP, KERNELS
 
 DEFAULT_SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 
@@ -42,6 +43,7 @@ def _parser() -> argparse.ArgumentParser:
                    "1 = true angles)")
     r.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="show progress (default: when stderr is a terminal)")
+    r.add_argument("--kernel", choices=KERNELS, default="auto", help=KERNEL_HELP)
     ck = sub.add_parser("check", help="validate a scenario and build its model, without running")
     ck.add_argument("scenario", help="scenario TOML file")
     ck.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
@@ -68,6 +70,7 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--rrd", action="store_true", help="also write recording.rrd per point")
     sw.add_argument("--progress", action=argparse.BooleanOptionalAction, default=True,
                     help="show progress (default: on)")
+    sw.add_argument("--kernel", choices=KERNELS, default="auto", help=KERNEL_HELP)
     rp = sub.add_parser("report", help="PNG figures of the paper's plots from the runs found")
     rp.add_argument("runs_dir", nargs="?", default="runs", help="directory of run directories")
     rp.add_argument("--out", default=None, help="output directory (default: RUNS_DIR/report)")
@@ -85,7 +88,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
         raise ScenarioError(f"--spin-slowdown {args.spin_slowdown!r}: must be a number >= 1")
     options = RunOptions(out_dir=Path(args.out), force=args.force, rerun=not args.no_rrd,
                          spawn=args.spawn, connect_url=args.connect, progress=args.progress,
-                         spin_slowdown=args.spin_slowdown)
+                         spin_slowdown=args.spin_slowdown, kernel=args.kernel)
     result = run(scenario, options)
     s = result.summary
     print(f"{scenario.name}: {result.status} after {s['sim_time_s']:.3f} s simulated in "
@@ -152,7 +155,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     grid = parse_grid(args.grid)
     try:
         csv_path = run_sweep(args.scenario, grid, args.out, args.jobs, progress=args.progress,
-                             overrides=args.set, rerun=args.rrd, force=args.force)
+                             overrides=args.set, rerun=args.rrd, force=args.force,
+                             kernel=args.kernel)
     except KeyboardInterrupt:
         return 130
     print(f"sweep: {csv_path}")

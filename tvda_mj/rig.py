@@ -18,6 +18,7 @@ from . import theory
 from .axle import RPM_PER_RAD_S, AxleProbe, driveline_warnings
 from .model import AXLE_PREFIX, build_rig
 from .scenario import Scenario
+from .stepping import advance_steps_python
 
 CHANNELS = (
     "main_motor_speed_rpm", "second_axle_speed_rpm", "housing_speed_rpm", "ring_speed_rpm",
@@ -37,6 +38,8 @@ class RigPlant:
     """Bench model, its data and the mapping from inputs to channels."""
 
     channels = CHANNELS
+    kernel = "python"  # the bench steps in Python (a plain mj_step with inputs)
+    kernel_note = ""
 
     def __init__(self, scenario: Scenario):
         self.scenario = scenario
@@ -73,6 +76,12 @@ class RigPlant:
         """One step from t_s: inputs at t_s, then mj_step."""
         self.set_inputs(t_s)
         mujoco.mj_step(self.model, self.data)
+
+    def advance_steps(self, first_step: int, n: int) -> int:
+        """Steps first_step .. first_step + n - 1 (the run loop's chunk); returns the steps
+        done (fewer when MuJoCo warned)."""
+        return advance_steps_python(self.advance, self.data, self.scenario.timestep_s,
+                                    first_step, n)
 
     def finish(self, t_s: float) -> None:
         """Inputs and all derived quantities at the final instant, without stepping."""

@@ -1,7 +1,10 @@
 """The simulation loop: scenario -> plant -> steps -> telemetry sinks.
 
-One run: build the plant, then for every step set the inputs at time t,
-advance with mj_step, and hand every log_every_steps-th row to the sinks.
+One run: build the plant, then advance it in chunks of steps up to the next
+logged row (every log_every_steps-th step), checkpoint or progress update, and
+hand each such row to the sinks. Step j starts at t = j dt. The car runs a chunk
+inside its compiled kernel (tvda_mj/vehicle_kernel.py) without returning to
+Python; the bench rig and the car's reference path step in Python.
 A MuJoCo warning (MuJoCo itself flags NaN, Inf or huge values in the state
 and the accelerations) stops the run as 'diverged'; Ctrl-C or
 SIGTERM stops it as 'interrupted'. Either way everything logged so far is
@@ -27,11 +30,14 @@ from .params import ParameterError
 from .progress import Progress
 from .rig import RigPlant
 from .vehicle import VehiclePlant
+from .vehicle_kernel import KernelUnavailable
 from .scenario import Scenario, ScenarioError
 from .telemetry import CsvSink, RerunSink
 
 PLANTS = {"rig": RigPlant, "vehicle": VehiclePlant}
 """scenario.model -> plant class."""
+
+PROGRESS_EVERY_STEPS = 500
 
 EXIT_OK, EXIT_ERROR, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -51,6 +57,7 @@ class RunOptions:
     connect_url: str | None = None
     progress: bool | None = None  # None: when stderr is a terminal
     spin_slowdown: float = 50.0   # 3D view: spinning members drawn this many times slower
+    kernel: str = "auto"          # the car's step: "c" compiled, "python" reference, "auto"
 
 
 @dataclass
@@ -107,17 +114,23 @@ def _warning_text(counts: np.ndarray) -> str:
     return "MuJoCo warning " + ", ".join(names)
 
 
-def make_plant(scenario: Scenario):
-    """Build the scenario's plant (compiles the MuJoCo model).
+def make_plant(scenario: Scenario, kernel: str = "auto"):
+    """Build the scenario's plant (compiles the MuJoCo model). kernel chooses the car's
+    step (tvda_mj.vehicle.VehiclePlant); the bench rig always steps in Python.
 
     Raises:
         ScenarioError: for parameters that only the model build can judge
-            (e.g. a car too light for its wheels and axle), naming the file.
+            (e.g. a car too light for its wheels and axle), naming the file, and for
+            kernel "c" where the compiled step cannot be built.
     """
     try:
+        if scenario.model == "vehicle":
+            return VehiclePlant(scenario, kernel=kernel)
         return PLANTS[scenario.model](scenario)
     except ParameterError as err:
         raise ScenarioError(f"{scenario.source}: params.{err}") from None
+    except KernelUnavailable as err:
+        raise ScenarioError(f"--kernel c: the compiled step is unavailable: {err}") from None
 
 
 def run(scenario: Scenario, options: RunOptions) -> RunResult:
@@ -127,7 +140,7 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
         ScenarioError: for bad parameters or an existing run directory without --force;
             nothing is written then.
     """
-    plant = make_plant(scenario)
+    plant = make_plant(scenario, options.kernel)
     run_dir = prepare_run_dir(scenario, options)
     write_json_atomic(run_dir / "params.json", scenario.to_dict())
     columns = ("time_s",) + tuple(plant.channels)
@@ -182,20 +195,26 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
     wall0 = time.perf_counter()
     step = 0
     try:
-        for step in range(n_steps + 1):
-            data.time = step * dt  # exact multiples: no drift from repeated addition
-            if step < n_steps:
-                plant.advance(data.time)
+        while step <= n_steps:
+            if step < n_steps:  # a chunk of steps up to the next row, checkpoint or progress
+                done = plant.advance_steps(step, _next_stop(step, n_steps, every,
+                                                            checkpoint_steps) - step + 1)
             else:
+                data.time = step * dt
                 plant.finish(data.time)  # sensors and forces of the final state
+                done = 1
+            step += done - 1  # the last step done
             if warning_counts.any():
                 status = "diverged"
                 message = f"diverged at t = {step * dt:.6g} s: {_warning_text(warning_counts)}"
                 break
             if step % every == 0 or step == n_steps or step in checkpoint_steps:
                 emit(step)
-            if step % 500 == 0:
+            if step % PROGRESS_EVERY_STEPS == 0:
                 progress.update(step * dt)
+            step += 1
+        else:
+            step = n_steps
     except (KeyboardInterrupt, _Stop):
         status, message = "interrupted", f"interrupted at t = {step * dt:.6g} s"
     except Exception as err:  # noqa: BLE001 - keep what was logged, say what happened
@@ -217,7 +236,8 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
         "model": scenario.model,
         "source": scenario.source,
         "overrides": list(scenario.overrides),
-        "warnings": plant.warnings(),
+        "warnings": plant.warnings() + ([plant.kernel_note] if plant.kernel_note else []),
+        "kernel": plant.kernel,
         "sim_time_s": sim_time,
         "steps": step,
         "timestep_s": dt,
@@ -235,6 +255,15 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
     code = {"ok": EXIT_OK, "error": EXIT_ERROR, "diverged": EXIT_DIVERGED,
             "interrupted": EXIT_INTERRUPTED}[status]
     return RunResult(status=status, exit_code=code, run_dir=run_dir, summary=summary)
+
+
+def _next_stop(step: int, n_steps: int, every: int, checkpoint_steps: dict[int, float]) -> int:
+    """Last step of the chunk from `step`: the next logged row, checkpoint or progress
+    update, and never the final instant (that is plant.finish)."""
+    stops = [-(-step // every) * every, -(-step // PROGRESS_EVERY_STEPS) * PROGRESS_EVERY_STEPS,
+             n_steps - 1]
+    stops += [c for c in checkpoint_steps if c >= step]
+    return min(stops)
 
 
 def _raise_stop(signum: int, frame: Any) -> None:

@@ -257,7 +257,7 @@ def run_point(task: dict[str, Any]) -> dict[str, Any]:
     """Worker: load and run one point; never raises for a failed run.
 
     task: index, scenario_path, overrides (list of KEY=VALUE), out_dir (the
-    sweep directory), rerun. Returns index, status and the summary figures.
+    sweep directory), rerun, kernel. Returns index, status and the summary figures.
     """
     from .sim import RunOptions, run
 
@@ -265,7 +265,7 @@ def run_point(task: dict[str, Any]) -> dict[str, Any]:
     try:
         scenario = load_scenario(task["scenario_path"], task["overrides"])
         result = run(scenario, RunOptions(out_dir=Path(task["out_dir"]), rerun=task["rerun"],
-                                          progress=False))
+                                          progress=False, kernel=task.get("kernel", "auto")))
         out["status"] = result.status
         out["message"] = result.summary.get("message", "")
         out.update({k: result.summary[k] for k in SUMMARY_FIELDS if k in result.summary})
@@ -300,6 +300,7 @@ class _Counter:
 def run_sweep(scenario_path: str | Path, grid: Grid, out_dir: str | Path = "runs", jobs: int = 1,
               executor: Executor | None = None, progress: bool | None = True, *,
               overrides: Sequence[str] = (), rerun: bool = False, force: bool = False,
+              kernel: str = "auto",
               name: str | None = None) -> Path:
     """Run every grid point of a scenario and write sweep.csv; returns its path.
 
@@ -312,6 +313,7 @@ def run_sweep(scenario_path: str | Path, grid: Grid, out_dir: str | Path = "runs
         progress: the 'sweep i/n done' counter on stderr; None: when stderr is a terminal.
         overrides: --set KEY=VALUE items applied to every point before the grid values.
         rerun: also write each point's recording.rrd.
+        kernel: the car's step, as `tvda run --kernel`.
         force: replace an existing sweep directory.
         name: the sweep directory's name (default <scenario name>__sweep).
 
@@ -351,7 +353,7 @@ def run_sweep(scenario_path: str | Path, grid: Grid, out_dir: str | Path = "runs
 
     # absolute paths: a worker's working directory need not be ours (forkserver)
     tasks = [{"index": i, "scenario_path": str(Path(scenario_path).resolve()), "overrides": sets,
-              "out_dir": str(sweep_dir.resolve()), "rerun": rerun}
+              "out_dir": str(sweep_dir.resolve()), "rerun": rerun, "kernel": kernel}
              for i, sets in enumerate(point_sets)]
     results: list[dict[str, Any] | None] = [None] * len(tasks)
     counter = _Counter(len(tasks), progress)

@@ -175,7 +175,7 @@ class TireSet:
             kappa = u / p.relaxation_length_x_m - damping * v_sx
             tan_alpha = v / p.relaxation_length_y_m - damping * v_sy
             load = lam[i] * fz[i]
-            s_c = math.hypot(kappa, tan_alpha)  # combined slip, eq. (32)
+            s_c = math.sqrt(kappa * kappa + tan_alpha * tan_alpha)  # combined slip, eq. (32)
             fx = fy = 0.0
             if s_c > 0.0:
                 bx = p.b_x * s_c

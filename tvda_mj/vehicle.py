@@ -33,7 +33,9 @@ from .params import WHEELS
 from .engine import Engine
 from .motor import Motor, SpeedController, envelope_torque_Nm
 from .scenario import Scenario, ScenarioError
+from .stepping import KERNELS, advance_steps_python
 from .tire import TireSet
+from .vehicle_kernel import KernelUnavailable, VehicleKernel
 from .vehicle_theory import G_M_S2, ackermann_angles_rad, static_axle_wheel_loads_N
 
 KMH_PER_M_S = 3.6
@@ -104,7 +106,20 @@ class VehiclePlant:
 
     channels = CHANNELS
 
-    def __init__(self, scenario: Scenario):
+    def __init__(self, scenario: Scenario, kernel: str = "auto"):
+        """Build the car for a scenario.
+
+        Args:
+            scenario: the validated scenario.
+            kernel: "c" runs each step in the compiled kernel (tvda_mj/vehicle_kernel.py),
+                "python" in this file's reference code, "auto" the kernel when it can
+                be built, else Python (`kernel_note` says why).
+
+        Raises:
+            KernelUnavailable: kernel "c" and no kernel can be built.
+        """
+        if kernel not in KERNELS:
+            raise ValueError(f"kernel = {kernel!r}: must be one of {', '.join(KERNELS)}")
         self.scenario = scenario
         p = self.params = scenario.params
         dt = scenario.timestep_s
@@ -171,6 +186,17 @@ class VehiclePlant:
             maxlen=int(rows) + 2 + len(scenario.summary_times_s))
         self._t_s = 0.0
         self._set_initial_state(scenario.initial_speed_kmh / KMH_PER_M_S)
+        self._kernel: VehicleKernel | None = None
+        self._stale = False  # the kernel has stepped since the Python objects were pulled
+        self.kernel_note = ""
+        if kernel != "python":
+            try:
+                self._kernel = VehicleKernel(self)
+            except KernelUnavailable as err:
+                if kernel == "c":
+                    raise
+                self.kernel_note = f"compiled step unavailable, stepping in Python: {err}"
+        self.kernel = "python" if self._kernel is None else "c"
 
     # -- set-up -------------------------------------------------------------------
 
@@ -208,6 +234,23 @@ class VehiclePlant:
 
     def advance(self, t_s: float) -> None:
         """One step from t_s (see the module docstring)."""
+        if self._kernel is not None:
+            self.data.time = t_s
+            self._kernel.steps(-1, 1)
+            self._kernel.pull()
+            return
+        self._advance_python(t_s)
+
+    def advance_steps(self, first_step: int, n: int) -> int:
+        """Steps first_step .. first_step + n - 1, step j from t = j dt (the run loop's
+        chunk). Stops after a step in which MuJoCo warned; returns the steps done."""
+        if self._kernel is not None:
+            self._stale = True
+            return self._kernel.steps(first_step, n)
+        return advance_steps_python(self._advance_python, self.data, self.scenario.timestep_s,
+                                    first_step, n)
+
+    def _advance_python(self, t_s: float) -> None:
         self._begin_step(t_s)
         mujoco.mj_step2(self.model, self.data)
         self._fz = self.data.sensordata[self._load].tolist()
@@ -215,9 +258,21 @@ class VehiclePlant:
 
     def finish(self, t_s: float) -> None:
         """Controls, tyre forces and derived quantities at the final instant, no step."""
+        if self._kernel is not None:
+            self.data.time = t_s
+            self._kernel.finish()
+            self._kernel.pull()
+            self._stale = False
+            return
         self._begin_step(t_s)
         mujoco.mj_forward(self.model, self.data)
         self._read_brakes()
+
+    def sync(self) -> None:
+        """Bring the Python objects (tyres, motors, ledger) up to the kernel's state."""
+        if self._stale:
+            self._kernel.pull()
+            self._stale = False
 
     def _controls(self, t_s: float) -> None:
         d, p = self.data, self.params
@@ -263,7 +318,7 @@ class VehiclePlant:
         lam, omega = [0.0] * 4, [0.0] * 4
         for i in range(4):
             hx, hy = xmat[i][0], xmat[i][3]          # wheel frame x axis, in the road plane
-            norm = math.hypot(hx, hy)
+            norm = math.sqrt(hx * hx + hy * hy)
             hx, hy = hx / norm, hy / norm
             heading[i] = (hx, hy)
             velx, vely = sd[self._center_vel_adr[i]], sd[self._center_vel_adr[i] + 1]
@@ -295,7 +350,7 @@ class VehiclePlant:
             row[4] = -height * force_x + m_rr * xmat[i][4]
             row[5] = m_rr * xmat[i][7]
         vx_cg, vy_cg = sd[self._cg_vel], sd[self._cg_vel + 1]
-        drag = -self._drag_N_per_m2_s2 * math.hypot(vx_cg, vy_cg)
+        drag = -self._drag_N_per_m2_s2 * math.sqrt(vx_cg * vx_cg + vy_cg * vy_cg)
         fdx, fdy = drag * vx_cg, drag * vy_cg
         com = d.xipos[self._chassis_body]
         ax, ay, az = (sd[self._cg_pos] - com[0], sd[self._cg_pos + 1] - com[1],
@@ -324,15 +379,20 @@ class VehiclePlant:
     def _account(self) -> None:
         """Integrate this step's powers into the energy ledger (see tvda_mj/energy.py)."""
         d = self.data
-        v = self._qvel0
+        v = self._qvel0.tolist()
         p_brake = self._read_brakes()
-        p_constraint = float(np.dot(v, d.qfrc_constraint))
-        steer = self._steer_dof
+        # sums in index order, as the C kernel adds them (numpy's dot may not)
+        p_constraint = p_steer = p_damper = 0.0
+        for vj, fj in zip(v, d.qfrc_constraint.tolist()):
+            p_constraint += vj * fj
+        for j in self._steer_dof.tolist():
+            p_steer += v[j] * float(d.qfrc_actuator[j])
+        for cj, vj in zip(self._damping.tolist(), v):
+            p_damper += cj * vj * vj
         self.energy.add(
-            self.main_motor.mech_power_W, self.tv_motor.mech_power_W,
-            float(np.dot(v[steer], d.qfrc_actuator[steer])),
-            self._p_tyre, self._p_roll, self._p_drag, p_brake,
-            float(np.dot(self._damping * v, v)), -p_constraint - p_brake)
+            self.main_motor.mech_power_W, self.tv_motor.mech_power_W, p_steer,
+            self._p_tyre, self._p_roll, self._p_drag, p_brake, p_damper,
+            -p_constraint - p_brake)
 
     # -- measurements -------------------------------------------------------------
 
@@ -348,6 +408,7 @@ class VehiclePlant:
 
     def read(self, out: np.ndarray) -> None:
         """Fill `out` (len(CHANNELS)) with the current channel values."""
+        self.sync()
         d = self.data
         sd = d.sensordata
         x, y = sd[self._cg_pos], sd[self._cg_pos + 1]
@@ -386,6 +447,7 @@ class VehiclePlant:
 
     def summary(self, final: dict[str, float]) -> dict[str, float | None]:
         """Run-level figures for summary.json."""
+        self.sync()
         return {
             "max_speed_kmh": self._max_speed_kmh,
             "final_speed_kmh": final["speed_kmh"],

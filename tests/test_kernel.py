@@ -1,0 +1,144 @@
+"""The compiled vehicle step (tvda_mj/csrc/vehicle_kernel.c) against the Python reference.
+
+The C kernel repeats vehicle.py's arithmetic operation for operation, so the
+claim is equality bit for bit, not closeness: every channel of every logged row,
+and every term of the energy ledger.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import vehicle_scenario
+from tvda_mj import sim, vehicle_kernel
+from tvda_mj.scenario import load_scenario
+from tvda_mj.vehicle import VehiclePlant
+from tvda_mj.vehicle_kernel import KernelUnavailable
+
+REPO = Path(__file__).resolve().parent.parent
+
+SPLIT = {"mu_left": 0.2, "mu_right": 1.0}
+CASES = {
+    # launch from rest (standstill slip damping), TV torque mode, wheel-side mu split
+    "mu_split_tv_torque": dict(road=SPLIT, inputs={
+        "main_motor_torque_Nm": [[0.0, 0.0], [0.5, 60.0]],
+        "tv_motor_torque_Nm": [[0.0, 0.0], [0.5, -20.0]]}),
+    # TV speed loop (PI with anti-windup) holding the TV motor
+    "tv_speed_mode": dict(road=SPLIT, params={"control": {"tv_mode": "speed"}}, inputs={
+        "main_motor_torque_Nm": [[0.0, 0.0], [0.5, 60.0]],
+        "tv_motor_speed_rpm": [[0.0, 0.0], [1.0, 300.0]]}),
+    # ESC: brakes (friction-loss rows) on the left, then the right rear wheel, in a turn
+    "esc_brakes": dict(initial_speed_kmh=50.0, params={"control": {"yaw_mode": "esc"}}, inputs={
+        "main_motor_torque_Nm": [[0.0, 40.0]],
+        "front_wheel_angle_deg": [[0.0, 0.0], [0.3, 2.0]],
+        "wheel_torque_difference_Nm": [[0.0, 0.0], [0.4, -150.0], [0.9, -150.0],
+                                       [1.0, 150.0]]}),
+    # TVDa yaw mode: the requested difference through the TV motor
+    "tvda_yaw_mode": dict(initial_speed_kmh=50.0, params={"control": {"yaw_mode": "tvda"}},
+                          inputs={"main_motor_torque_Nm": [[0.0, 40.0]],
+                                  "front_wheel_angle_deg": [[0.0, 0.0], [0.3, 2.0]],
+                                  "wheel_torque_difference_Nm": [[0.0, 0.0], [0.5, 100.0]]}),
+    # combustion engine in place of the main motor
+    "engine": dict(initial_speed_kmh=50.0, params={"powertrain": {"main_drive": "engine"}},
+                   inputs={"engine_torque_Nm": [[0.0, 20.0], [0.5, 120.0]],
+                           "front_wheel_angle_deg": [[0.0, 0.0], [0.5, -3.0]],
+                           "tv_motor_torque_Nm": [[0.0, 0.0], [0.5, 15.0]]}),
+    # mu split by a line on the road that the turning car crosses
+    "lane_split": dict(initial_speed_kmh=40.0,
+                       road={"mu_left": 0.3, "mu_right": 1.0, "split": "lane",
+                             "split_y_m": 0.9},
+                       inputs={"main_motor_torque_Nm": [[0.0, 50.0]],
+                               "front_wheel_angle_deg": [[0.0, 0.0], [0.2, 8.0]]}),
+}
+
+
+def _trace(scenario, kernel: str) -> tuple[np.ndarray, dict, VehiclePlant]:
+    """Rows every 10 steps, as the run loop advances and reads them, and the ledger."""
+    plant = VehiclePlant(scenario, kernel=kernel)
+    assert plant.kernel == kernel
+    n, rows, row = scenario.n_steps, [], np.zeros(len(plant.channels))
+    step = 0
+    while step < n:
+        step += plant.advance_steps(step, min(10, n - step))
+        assert not plant.data.warning.number.any()
+        plant.read(row)
+        rows.append(row.copy())
+    plant.finish(n * scenario.timestep_s)
+    plant.read(row)
+    rows.append(row.copy())
+    return np.array(rows), plant.energy.balance(), plant
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_compiled_step_equals_the_python_reference_bit_for_bit(case):
+    """Every channel of every row and every energy term: C == Python exactly."""
+    scenario = vehicle_scenario(duration_s=1.5, **CASES[case])
+    rows_py, ledger_py, _ = _trace(scenario, "python")
+    rows_c, ledger_c, _ = _trace(scenario, "c")
+    assert rows_c.shape == rows_py.shape
+    mismatched = np.flatnonzero((rows_c != rows_py).any(axis=0))
+    channels = VehiclePlant.channels
+    assert mismatched.size == 0, f"differ: {[channels[j] for j in mismatched[:8]]}"
+    assert ledger_c == ledger_py
+
+
+def test_the_esc_case_really_brakes_both_rear_wheels():
+    """The ESC case above exercises the friction-loss rows (else it would prove nothing)."""
+    rows, _, plant = _trace(vehicle_scenario(duration_s=1.5, **CASES["esc_brakes"]), "c")
+    channels = list(plant.channels)
+    for wheel in ("rl", "rr"):
+        assert rows[:, channels.index(f"{wheel}_brake_torque_Nm")].max() > 100.0
+
+
+def test_run_loop_writes_identical_telemetry_with_either_kernel(tmp_path):
+    """`tvda run` chunks the steps; telemetry.csv is byte-identical for --kernel c and python."""
+    scenario = load_scenario(REPO / "scenarios/mu_split_tv_torque.toml",
+                             ["scenario.duration_s=1.2", "scenario.summary_times_s=[0.555, 1.2]"])
+    texts = {}
+    for kernel in ("c", "python"):
+        result = sim.run(scenario, sim.RunOptions(out_dir=tmp_path / kernel, rerun=False,
+                                                  progress=False, kernel=kernel))
+        assert result.status == "ok" and result.summary["kernel"] == kernel
+        texts[kernel] = (result.run_dir / "telemetry.csv").read_bytes()
+        checkpoints = [c["time_s"] for c in result.summary["checkpoints"]]
+        assert checkpoints == pytest.approx([0.555, 1.2])
+    assert texts["c"] == texts["python"]
+
+
+@pytest.fixture
+def no_compiler(tmp_path, monkeypatch):
+    """No cached kernel and no C compiler."""
+    monkeypatch.setattr(vehicle_kernel, "_LIBRARY", None)
+    monkeypatch.setenv("TVDA_MJ_CACHE_DIR", str(tmp_path / "cache"))
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))
+    return tmp_path
+
+
+def test_auto_falls_back_to_python_and_says_so(no_compiler):
+    scenario = vehicle_scenario(duration_s=0.1)
+    plant = VehiclePlant(scenario, kernel="auto")
+    assert plant.kernel == "python"
+    assert "no C compiler" in plant.kernel_note
+
+
+def test_kernel_c_without_a_compiler_is_refused(no_compiler):
+    with pytest.raises(KernelUnavailable, match="no C compiler"):
+        VehiclePlant(vehicle_scenario(duration_s=0.1), kernel="c")
+
+
+def test_cli_kernel_c_without_a_compiler_is_a_one_line_error(no_compiler):
+    env = {"TVDA_MJ_CACHE_DIR": str(no_compiler / "cache"), "CC": str(no_compiler / "no-cc"),
+           "PATH": "/usr/bin:/bin", "HOME": str(no_compiler)}
+    proc = subprocess.run([sys.executable, "-m", "tvda_mj", "run",
+                           str(REPO / "scenarios/mu_split_tv_torque.toml"), "--kernel", "c",
+                           "--out", str(no_compiler / "runs")],
+                          capture_output=True, text=True, env=env)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "--kernel c" in lines[0] and "no C compiler" in lines[0]
+    assert not (no_compiler / "runs" / "mu_split_tv_torque").exists()

@@ -1,0 +1,29 @@
+"""How plants step: the kernel choice, and the run loop's chunk for plants that step
+in Python."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Callable
+
+if TYPE_CHECKING:
+    import mujoco
+
+KERNELS = ("auto", "c", "python")
+"""--kernel choices for the car's step: "c" compiled (tvda_mj/vehicle_kernel.py), "python"
+the reference (tvda_mj/vehicle.py), "auto" the compiled one when it can be built."""
+KERNEL_HELP = ("the car's step: c = compiled (built with the system C compiler on first use), "
+               "python = the reference, auto = c when it can be built (default)")
+
+
+def advance_steps_python(advance: Callable[[float], None], data: mujoco.MjData, dt: float,
+                         first_step: int, n: int) -> int:
+    """Run advance(t) for steps first_step .. first_step + n - 1, with data.time = t = step dt
+    (exact multiples, no drift from repeated addition). Stops after a step in which MuJoCo
+    raised a warning (its NaN/Inf/instability checks); returns the steps done."""
+    warnings = data.warning.number  # a live view
+    for j in range(n):
+        data.time = (first_step + j) * dt
+        advance(data.time)
+        if warnings.any():
+            return j + 1
+    return n
