@@ -72,3 +72,24 @@ def test_held_mode_locks_the_loads_and_drops_the_dynamometers():
     assert names == {"axle/main_motor", "axle/tv_motor"}
     assert model.eq_active0[model.equality("left_hold").id]
     assert model.eq_active0[model.equality("right_hold").id]
+
+
+def test_vehicle_build_does_not_depend_on_earlier_builds():
+    """build_vehicle compiles the tree's spec once (no second serialisation): A, then B, then
+    A again gives the same compiled A, equal to compiling build_vehicle_mjcf's tree."""
+    from tvda_mj.model import build_vehicle, build_vehicle_mjcf, compile_mjcf
+
+    def arrays(model: mujoco.MjModel) -> dict[str, np.ndarray]:
+        return {name: np.copy(getattr(model, name)) for name in dir(model)
+                if not name.startswith("_") and isinstance(getattr(model, name), np.ndarray)}
+
+    a = build_params({"vehicle": {"mass_kg": 1700.0, "cg_height_m": 0.6}, "driveline": {"k": 3.5}})
+    b = build_params({"vehicle": {"track_m": 1.5, "wheel_radius_m": 0.33}})
+    first = arrays(build_vehicle(a, 0.001))
+    build_vehicle(b, 0.0005)
+    build_vehicle(b, 0.0005)
+    again = arrays(build_vehicle(a, 0.001))
+    from_tree = arrays(compile_mjcf(build_vehicle_mjcf(a, 0.001)))
+    for other in (again, from_tree):
+        assert other.keys() == first.keys()
+        assert [k for k in first if not np.array_equal(first[k], other[k])] == []

@@ -16,8 +16,11 @@ parsed child there with dm_control, under the same name prefix ("axle/").
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import os
 import xml.etree.ElementTree as ET
+from collections.abc import Iterator
 from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "disable")  # only mjcf is used; never render
@@ -136,6 +139,25 @@ def load_mjcf(path: Path) -> tuple[mjcf.RootElement, dict[str, mjcf.RootElement]
     return root, children
 
 
+@contextlib.contextmanager
+def _gc_paused() -> Iterator[None]:
+    """Hold Python's cyclic garbage collector off while a model is built.
+
+    dm_control.mjcf allocates tens of thousands of objects per tree, all alive
+    until the build ends, so the collections they trigger (full ones among them,
+    over every object of a freshly imported process) find nothing to free and
+    cost about a third of a first build. The tree's garbage is left to the next
+    ordinary collection. Restores the collector's previous state.
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
 def _coupling_defaults(root: mjcf.RootElement) -> list[mjcf.Element]:
     return [d for d in root.find_all("default") if d.equality is not None
             and d.equality.solref is not None]
@@ -180,6 +202,11 @@ def apply_timestep(roots: list[mjcf.RootElement], timestep_s: float) -> None:
 
 def build_rig_mjcf(params: Params, timestep_s: float) -> mjcf.RootElement:
     """The bench of Fig. 5 (shaft_mode 'speed') or Fig. 7 ('held') as MJCF."""
+    with _gc_paused():
+        return _build_rig_mjcf(params, timestep_s)
+
+
+def _build_rig_mjcf(params: Params, timestep_s: float) -> mjcf.RootElement:
     root, children = load_mjcf(RIG_XML)
     axle = children[AXLE_PREFIX]
     apply_driveline(axle, params.driveline, params)
@@ -203,9 +230,16 @@ def compile_mjcf(root: mjcf.RootElement) -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_string(root.to_xml_string(), root.get_assets())
 
 
+def _compile_spec(root: mjcf.RootElement) -> mujoco.MjSpec:
+    """A dm_control.mjcf tree as a MuJoCo spec (what `compile_mjcf` compiles)."""
+    return mujoco.MjSpec.from_string(root.to_xml_string(pretty_print=False),
+                                     assets=root.get_assets())
+
+
 def build_rig(params: Params, timestep_s: float) -> mujoco.MjModel:
     """Compiled bench model for the given parameters."""
-    return compile_mjcf(build_rig_mjcf(params, timestep_s))
+    with _gc_paused():
+        return compile_mjcf(_build_rig_mjcf(params, timestep_s))
 
 
 
@@ -253,7 +287,7 @@ def _set_suspension(root: mjcf.RootElement, params: Params) -> None:
     root.find("tendon", "rear_anti_roll_bar").stiffness = s.rear_anti_roll_bar_N_per_m
 
 
-def _balance_chassis(root: mjcf.RootElement, params: Params) -> None:
+def _balance_chassis(root: mjcf.RootElement, params: Params) -> mujoco.MjSpec:
     """Give the chassis the mass, CG and inertia that make the whole car match Table 1.
 
     Everything else (uprights, wheels, axle members) has its own mass; the
@@ -261,10 +295,16 @@ def _balance_chassis(root: mjcf.RootElement, params: Params) -> None:
     so that the car's CG is at L_f behind the front axle, on the centre line,
     at height h, and its inertia tensor so that the car's roll, pitch and yaw
     inertias about that CG are the parameters' (yaw: Table 1's 1530 kg m^2).
+
+    The chassis inertial is written into the tree and into the returned spec of
+    the tree, whose compilation is then `compile_mjcf(root)`: the tree is
+    serialised and parsed once. (Every value is the double the tree holds:
+    dm_control writes 17 significant digits, which read back exactly.)
     """
     v = params.vehicle
     chassis = root.find("body", "chassis")
-    model = compile_mjcf(root)
+    spec = _compile_spec(root)
+    model = spec.compile()  # the chassis' own inertial does not enter what is measured
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
     cid = model.body("chassis").id
@@ -301,20 +341,35 @@ def _balance_chassis(root: mjcf.RootElement, params: Params) -> None:
     chassis.inertial.pos = com
     chassis.inertial.fullinertia = [own[0, 0], own[1, 1], own[2, 2], own[0, 1], own[0, 2],
                                     own[1, 2]]
+    body = spec.body("chassis")
+    body.mass = chassis.inertial.mass
+    body.ipos = chassis.inertial.pos
+    body.fullinertia = chassis.inertial.fullinertia
+    return spec
 
 
-def build_vehicle_mjcf(params: Params, timestep_s: float) -> mjcf.RootElement:
-    """The car of Table 1 with the TVDa on the rear axle, on flat ground, as MJCF."""
-    root, children = load_mjcf(SCENE_XML)
+def _apply_vehicle(root: mjcf.RootElement, children: dict[str, mjcf.RootElement],
+                   params: Params, timestep_s: float) -> mujoco.MjSpec:
+    """Write the parameters into a freshly parsed scene; the spec of the result."""
     axle = children[AXLE_PREFIX]
     apply_driveline(axle, params.driveline, params)
     apply_timestep([root, axle], timestep_s)
     _set_corner_geometry(root, params)
     _set_suspension(root, params)
-    _balance_chassis(root, params)
-    return root
+    return _balance_chassis(root, params)
+
+
+def build_vehicle_mjcf(params: Params, timestep_s: float) -> mjcf.RootElement:
+    """The car of Table 1 with the TVDa on the rear axle, on flat ground, as MJCF."""
+    with _gc_paused():
+        root, children = load_mjcf(SCENE_XML)
+        _apply_vehicle(root, children, params, timestep_s)
+        return root
 
 
 def build_vehicle(params: Params, timestep_s: float) -> mujoco.MjModel:
-    """Compiled vehicle model for the given parameters."""
-    return compile_mjcf(build_vehicle_mjcf(params, timestep_s))
+    """Compiled vehicle model for the given parameters: `compile_mjcf` of
+    `build_vehicle_mjcf`, without serialising the tree a second time."""
+    with _gc_paused():
+        root, children = load_mjcf(SCENE_XML)
+        return _apply_vehicle(root, children, params, timestep_s).compile()
