@@ -59,23 +59,22 @@ def _step_times_us(scenario: Scenario, steps: int, repeats: int) -> tuple[float,
     model, data = plant.model, plant.data
     dt, every = scenario.timestep_s, scenario.log_every_steps
     row = np.zeros(len(plant.channels))
-    advance, read, mj_step = plant.advance, plant.read, mujoco.mj_step
+    advance_steps, read, mj_step = plant.advance_steps, plant.read, mujoco.mj_step
     spec = mujoco.mjtState.mjSTATE_INTEGRATION
     state = np.empty(mujoco.mj_stateSize(model, spec))
     step = 0
 
     def full(n: int) -> float:
+        """n steps as the run loop takes them: chunks up to each logged row, then the row."""
         nonlocal step
-        start = step
+        end = step + n
         t0 = time.perf_counter()
-        for step in range(start, start + n):
-            data.time = step * dt
-            advance(data.time)
+        while step < end:
+            chunk = min(every - step % every, end - step)
+            step += advance_steps(step, chunk)
             if step % every == 0:
                 read(row)
-        wall = time.perf_counter() - t0
-        step += 1
-        return wall
+        return time.perf_counter() - t0
 
     full(WARMUP_STEPS)
     full_us, bare_us = [], []

@@ -23,6 +23,12 @@ G_M_S2 = 9.81
 RPM_PER_RAD_S = 30.0 / math.pi
 """rpm per rad/s."""
 
+DEG_PER_RAD = 180.0 / math.pi
+"""degrees per radian."""
+
+KMH_PER_M_S = 3.6
+"""km/h per m/s."""
+
 WHEELS = ("fl", "fr", "rl", "rr")
 """Wheel order everywhere: front left, front right, rear left, rear right."""
 

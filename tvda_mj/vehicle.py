@@ -29,20 +29,17 @@ from . import theory
 from .axle import RPM_PER_RAD_S, AxleProbe, driveline_warnings
 from .energy import EnergyLedger
 from .model import AXLE_PREFIX, build_vehicle
-from .params import WHEELS
+from .params import DEG_PER_RAD, KMH_PER_M_S, WHEELS
 from .engine import Engine
 from .motor import Motor, SpeedController, envelope_torque_Nm
 from .scenario import Scenario, ScenarioError
 from .stepping import KERNELS, advance_steps_python
 from .tire import TireSet
 from .vehicle_kernel import KernelUnavailable, VehicleKernel
-from .vehicle_theory import G_M_S2, ackermann_angles_rad, static_axle_wheel_loads_N
-
-KMH_PER_M_S = 3.6
+from .vehicle_theory import ackermann_angles_rad, static_axle_wheel_loads_N
 
 ACCURATE_TIMESTEP_S = 0.005
 """Largest timestep whose paper-scenario results stay within 0.05 % of 1 ms ones."""
-DEG_PER_RAD = 180.0 / math.pi
 
 WHEEL_CHANNELS = ("slip_ratio", "slip_angle_deg", "fz_N", "fx_N", "fy_N", "speed_rpm",
                   "transient_slip_ratio", "transient_slip_angle_deg", "brake_torque_Nm")
@@ -138,7 +135,6 @@ class VehiclePlant:
         self._center_pos_adr = [sensor(f"{w}_center_pos") for w in WHEELS]
         self._center_vel_adr = [sensor(f"{w}_center_vel") for w in WHEELS]
         self._spin_adr = [sensor(f"{w}_spin_speed") for w in WHEELS]
-        self._spin = np.array(self._spin_adr)
         self._load = np.array([sensor(f"{w}_load") for w in WHEELS])
         self._center_site = np.array([m.site(f"{w}_center").id for w in WHEELS])
         self._wheel_body = np.array([m.body(f"{w}_wheel").id for w in WHEELS])
@@ -403,40 +399,50 @@ class VehiclePlant:
         turns = round((self._yaw_unwrapped - yaw) / (2.0 * math.pi))
         self._yaw_unwrapped = yaw + 2.0 * math.pi * turns
 
-    def _yaw_rad(self) -> float:
-        return self._yaw_unwrapped
-
     def read(self, out: np.ndarray) -> None:
-        """Fill `out` (len(CHANNELS)) with the current channel values."""
-        self.sync()
+        """Fill `out` (len(CHANNELS), float64, contiguous) with the current channel values."""
+        if self._kernel is not None:
+            t_s = self._kernel.read(out)  # the C twin of _read_python
+        else:
+            t_s = self._t_s
+            self._read_python(out)
+        self._max_speed_kmh = max(self._max_speed_kmh, float(out[4]))
+        self._path.append((t_s, float(out[0]), float(out[1])))
+
+    def _read_python(self, out: np.ndarray) -> None:
+        """The channels from the Python objects (scalar arithmetic, in the kernel's order)."""
         d = self.data
-        sd = d.sensordata
+        sd = d.sensordata.tolist()
         x, y = sd[self._cg_pos], sd[self._cg_pos + 1]
         vx_w, vy_w = sd[self._cg_vel], sd[self._cg_vel + 1]
-        yaw = self._yaw_rad()
+        yaw = self._yaw_unwrapped
         cos_y, sin_y = math.cos(yaw), math.sin(yaw)
-        rot = d.xmat[self._chassis_body].reshape(3, 3)
-        acc = rot @ sd[self._accel: self._accel + 3] + np.array([0.0, 0.0, -G_M_S2])
-        speed_kmh = math.hypot(vx_w, vy_w) * KMH_PER_M_S
-        out[0:10] = (x, y, yaw * DEG_PER_RAD, sd[self._angvel + 2] * DEG_PER_RAD, speed_kmh,
-                     cos_y * acc[0] + sin_y * acc[1], -sin_y * acc[0] + cos_y * acc[1],
-                     self._delta_rad * DEG_PER_RAD, *(sd[self._steer_adr] * DEG_PER_RAD))
+        # chassis accelerometer (proper acceleration, chassis frame) turned to the world:
+        # its horizontal part is the car's acceleration (gravity is vertical)
+        r = d.xmat[self._chassis_body].tolist()
+        a0, a1, a2 = sd[self._accel: self._accel + 3]
+        acc_x = r[0] * a0 + r[1] * a1 + r[2] * a2
+        acc_y = r[3] * a0 + r[4] * a1 + r[5] * a2
+        speed_kmh = math.sqrt(vx_w * vx_w + vy_w * vy_w) * KMH_PER_M_S
+        steer_fl, steer_fr = self._steer_adr.tolist()
+        values = [x, y, yaw * DEG_PER_RAD, sd[self._angvel + 2] * DEG_PER_RAD, speed_kmh,
+                  cos_y * acc_x + sin_y * acc_y, -sin_y * acc_x + cos_y * acc_y,
+                  self._delta_rad * DEG_PER_RAD, sd[steer_fl] * DEG_PER_RAD,
+                  sd[steer_fr] * DEG_PER_RAD]
         t = self.tires
-        wheel = np.column_stack((t.slip_ratio, np.array(t.slip_angle_rad) * DEG_PER_RAD, self._fz,
-                                 t.fx_N, t.fy_N, sd[self._spin] * RPM_PER_RAD_S, t.kappa,
-                                 np.array(t.alpha_rad) * DEG_PER_RAD, self.brake_torque_Nm))
-        n = 10 + 4 * len(WHEEL_CHANNELS)
-        out[10:n] = wheel.ravel()
+        for i in range(4):
+            values += (t.slip_ratio[i], t.slip_angle_rad[i] * DEG_PER_RAD, self._fz[i],
+                       t.fx_N[i], t.fy_N[i], sd[self._spin_adr[i]] * RPM_PER_RAD_S, t.kappa[i],
+                       t.alpha_rad[i] * DEG_PER_RAD, self.brake_torque_Nm[i])
+        values += [sd[a] * RPM_PER_RAD_S for a in self.axle.speed_adr.tolist()]
         t_main, t_tv = self.axle.motor_torques_Nm()
         t_left, t_right = self.axle.shaft_torques_Nm()
         mm, tv = self.main_motor, self.tv_motor
-        out[n:n + 7] = self.axle.speeds_rpm()
-        out[n + 7:] = (t_main, t_tv, mm.command_Nm, tv.command_Nm, t_left, t_right,
-                       t_left + t_right, t_left - t_right, mm.mech_power_W, tv.mech_power_W,
-                       mm.source_energy_J, tv.elec_energy_J, mm.mech_energy_J, tv.mech_energy_J,
-                       self.energy.totals["brake_loss_J"])
-        self._max_speed_kmh = max(self._max_speed_kmh, speed_kmh)
-        self._path.append((self._t_s, x, y))
+        values += (t_main, t_tv, mm.command_Nm, tv.command_Nm, t_left, t_right,
+                   t_left + t_right, t_left - t_right, mm.mech_power_W, tv.mech_power_W,
+                   mm.source_energy_J, tv.elec_energy_J, mm.mech_energy_J, tv.mech_energy_J,
+                   self.energy.totals["brake_loss_J"])
+        out[:] = values
 
     def checkpoint(self, row: dict[str, float]) -> dict[str, float]:
         """Headline figures at one instant."""

@@ -39,7 +39,7 @@ import numpy as np
 
 from .energy import TERMS_IN, TERMS_LOSS
 from .engine import _RAD_S_PER_RPM
-from .params import RPM_PER_RAD_S
+from .params import DEG_PER_RAD, KMH_PER_M_S, RPM_PER_RAD_S
 from .tire import (KAPPA_LIMIT, ROLLING_RESISTANCE_FADE_M_S, SLIP_SPEED_FLOOR_M_S,
                    TAN_ALPHA_LIMIT)
 
@@ -103,7 +103,8 @@ class Context(ctypes.Structure):
         ("split_y_m", c_double), ("mu_left", c_double), ("mu_right", c_double),
         ("wheelbase_m", c_double), ("track_m", c_double), ("drag_N_per_m2_s2", c_double),
         ("k", c_double), ("tv_speed_kp", c_double), ("tv_speed_ki", c_double),
-        ("rpm_per_rad_s", c_double), ("brake_max_Nm", _D4),
+        ("rpm_per_rad_s", c_double), ("deg_per_rad", c_double), ("kmh_per_m_s", c_double),
+        ("brake_max_Nm", _D4),
         ("main_motor", MotorConst), ("tv_motor", MotorConst), ("engine", EngineConst),
         # state and outputs
         ("t_s", c_double), ("delta_rad", c_double), ("yaw_unwrapped_rad", c_double),
@@ -115,7 +116,9 @@ class Context(ctypes.Structure):
         ("main", MotorState), ("tv", MotorState), ("energy_totals_J", c_double * 9),
         # indices and flags
         ("adr_cg_pos", c_int), ("adr_cg_vel", c_int), ("adr_quat", c_int),
-        ("adr_main_motor_speed", c_int), ("adr_tv_motor_speed", c_int),
+        ("adr_main_motor_speed", c_int), ("adr_tv_motor_speed", c_int), ("adr_angvel", c_int),
+        ("adr_accel", c_int), ("adr_steer", c_int * 2), ("adr_axle_speed", c_int * 7),
+        ("adr_motor_torque", c_int * 2), ("coupling_eq", c_int * 2),
         *((n, _I4) for n in ("adr_load", "adr_center_pos", "adr_center_vel", "adr_spin",
                              "center_site", "wheel_body")),
         ("chassis_body", c_int), ("steer_act", c_int * 2), ("main_motor_act", c_int),
@@ -227,6 +230,9 @@ def library() -> ctypes.CDLL:
     fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p, POINTER(Context), ctypes.c_longlong, c_int,
                    c_int]
     fn.restype = c_int
+    read = lib.tvda_vehicle_read
+    read.argtypes = [ctypes.c_void_p, ctypes.c_void_p, POINTER(Context), ctypes.c_void_p]
+    read.restype = c_int
     _LIBRARY = lib
     return lib
 
@@ -276,7 +282,8 @@ class VehicleKernel:
     """
 
     def __init__(self, plant: "VehiclePlant"):
-        self._fn = library().tvda_vehicle_steps
+        lib = library()
+        self._fn, self._read = lib.tvda_vehicle_steps, lib.tvda_vehicle_read
         self.plant = plant
         p, m = plant.params, plant.model
         c = self.ctx = Context()
@@ -303,6 +310,7 @@ class VehicleKernel:
         c.tv_speed_kp = plant.tv_speed.kp_Nm_s_per_rad
         c.tv_speed_ki = plant.tv_speed.ki_Nm_per_rad
         c.rpm_per_rad_s = RPM_PER_RAD_S
+        c.deg_per_rad, c.kmh_per_m_s = DEG_PER_RAD, KMH_PER_M_S
         c.brake_max_Nm[:] = plant._brake_max
         c.engine_drive = int(plant.engine_drive)
         c.tv_motor = self._motor_const(plant.tv_motor)
@@ -322,6 +330,11 @@ class VehicleKernel:
         c.adr_cg_pos, c.adr_cg_vel, c.adr_quat = plant._cg_pos, plant._cg_vel, plant._quat
         c.adr_main_motor_speed = plant.axle.main_motor_speed_adr
         c.adr_tv_motor_speed = plant.axle.tv_motor_speed_adr
+        c.adr_angvel, c.adr_accel = plant._angvel, plant._accel
+        c.adr_steer[:] = plant._steer_adr.tolist()
+        c.adr_axle_speed[:] = plant.axle.speed_adr.tolist()
+        c.adr_motor_torque[:] = plant.axle.motor_torque_adr.tolist()
+        c.coupling_eq[:] = plant.axle.coupling_eq
         c.adr_load[:] = plant._load.tolist()
         c.adr_center_pos[:] = plant._center_pos_adr
         c.adr_center_vel[:] = plant._center_vel_adr
@@ -349,6 +362,7 @@ class VehicleKernel:
             c.table_v[k] = v_arr.ctypes.data_as(POINTER(c_double))
         c.qvel0 = plant._qvel0.ctypes.data_as(POINTER(c_double))
         self.doubles = np.frombuffer(c, dtype=np.float64, count=_N_DOUBLES)
+        self.n_channels = len(plant.channels)
         self._m, self._d = m._address, plant.data._address
         self.push()
 
@@ -420,6 +434,19 @@ class VehicleKernel:
         if done < 0:
             raise RuntimeError(f"MuJoCo error: {self.ctx.error.decode(errors='replace')}")
         return done
+
+    def read(self, out: np.ndarray) -> float:
+        """Fill `out` with the plant's CHANNELS (as VehiclePlant._read_python would after a
+        pull); returns the time of the state read (s).
+
+        Raises:
+            RuntimeError: a half-shaft coupling has no constraint row (inactive).
+        """
+        if out.dtype != np.float64 or not out.flags.c_contiguous or len(out) != self.n_channels:
+            raise ValueError(f"out must be a contiguous float64 array of {self.n_channels}")
+        if self._read(self._m, self._d, self._ref, out.ctypes.data) < 0:
+            raise RuntimeError(self.ctx.error.decode(errors="replace"))
+        return self.ctx.t_s
 
     def finish(self) -> None:
         """The final instant: step-begin work and mj_forward at data.time, no step."""

@@ -17,6 +17,7 @@
    (one definition for C and ctypes) into tvda_vehicle_ctx.h. */
 
 #include <math.h>
+#include <stdio.h>
 #include <setjmp.h>
 #include <string.h>
 
@@ -343,6 +344,73 @@ static void on_mujoco_error(const char* msg) {
   strncpy(error_text, msg, sizeof(error_text) - 1);
   error_text[sizeof(error_text) - 1] = '\0';
   longjmp(error_jump, 1);
+}
+
+/* vehicle.py VehiclePlant._read_python: the CHANNELS row into out; 0, or -2 when a
+   half-shaft coupling has no constraint row (axle.py AxleProbe.shaft_torques_Nm) */
+int tvda_vehicle_read(const mjModel* m, const mjData* d, TvdaVehicle* c, double* out) {
+  (void)m;
+  const double* sd = d->sensordata;
+  double deg = c->deg_per_rad, rpm = c->rpm_per_rad_s;
+  double x = sd[c->adr_cg_pos], y = sd[c->adr_cg_pos + 1];
+  double vx_w = sd[c->adr_cg_vel], vy_w = sd[c->adr_cg_vel + 1];
+  double yaw = c->yaw_unwrapped_rad;
+  double cos_y = cos(yaw), sin_y = sin(yaw);
+  const double* r = d->xmat + 9 * c->chassis_body;
+  const double* a = sd + c->adr_accel;
+  double acc_x = r[0] * a[0] + r[1] * a[1] + r[2] * a[2];
+  double acc_y = r[3] * a[0] + r[4] * a[1] + r[5] * a[2];
+  double shaft[2];
+  for (int k = 0; k < 2; k++) {
+    int row = 0;
+    while (row < d->ne && !(d->efc_type[row] == mjCNSTR_EQUALITY
+                            && d->efc_id[row] == c->coupling_eq[k])) row++;
+    if (row == d->ne) {
+      snprintf(c->error, sizeof(c->error), "half-shaft coupling %s has no constraint row: "
+               "is it active?", k == 0 ? "left_shaft_coupling" : "right_shaft_coupling");
+      return -2;
+    }
+    shaft[k] = d->efc_force[row];
+  }
+  int n = 0;
+  out[n++] = x;
+  out[n++] = y;
+  out[n++] = yaw * deg;
+  out[n++] = sd[c->adr_angvel + 2] * deg;
+  out[n++] = sqrt(vx_w * vx_w + vy_w * vy_w) * c->kmh_per_m_s;
+  out[n++] = cos_y * acc_x + sin_y * acc_y;
+  out[n++] = -sin_y * acc_x + cos_y * acc_y;
+  out[n++] = c->delta_rad * deg;
+  out[n++] = sd[c->adr_steer[0]] * deg;
+  out[n++] = sd[c->adr_steer[1]] * deg;
+  for (int i = 0; i < 4; i++) {
+    out[n++] = c->slip_ratio[i];
+    out[n++] = c->slip_angle_rad[i] * deg;
+    out[n++] = c->fz_N[i];
+    out[n++] = c->fx_N[i];
+    out[n++] = c->fy_N[i];
+    out[n++] = sd[c->adr_spin[i]] * rpm;
+    out[n++] = c->kappa[i];
+    out[n++] = c->alpha_rad[i] * deg;
+    out[n++] = c->brake_torque_Nm[i];
+  }
+  for (int k = 0; k < 7; k++) out[n++] = sd[c->adr_axle_speed[k]] * rpm;
+  out[n++] = sd[c->adr_motor_torque[0]];
+  out[n++] = sd[c->adr_motor_torque[1]];
+  out[n++] = c->main.command_Nm;
+  out[n++] = c->tv.command_Nm;
+  out[n++] = shaft[0];
+  out[n++] = shaft[1];
+  out[n++] = shaft[0] + shaft[1];
+  out[n++] = shaft[0] - shaft[1];
+  out[n++] = c->main.mech_power_W;
+  out[n++] = c->tv.mech_power_W;
+  out[n++] = c->main.source_energy_J;
+  out[n++] = c->tv.source_energy_J;
+  out[n++] = c->main.mech_energy_J;
+  out[n++] = c->tv.mech_energy_J;
+  out[n++] = c->energy_totals_J[6];  /* brake_loss_J */
+  return 0;
 }
 
 /* Advance n steps (finish = 0) or do the final instant's step-begin and mj_forward
