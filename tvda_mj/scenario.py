@@ -70,6 +70,10 @@ MIN_TIMESTEP_S = 1e-5
 class ScenarioError(ValueError):
     """Bad scenario input; str() is the one-line message for the user."""
 
+    def __init__(self, message: str):
+        # keys and values come from the user: show a newline in them as \\n, not as a break
+        super().__init__("".join(ch if ch.isprintable() else repr(ch)[1:-1] for ch in message))
+
 
 @dataclass(frozen=True, kw_only=True)
 class Scenario:
