@@ -175,7 +175,6 @@
     <subtreelinvel name="vehicle_cg_vel" body="chassis"/>
     <framequat name="chassis_quat" objtype="xbody" objname="chassis"/>
     <frameangvel name="chassis_angvel" objtype="xbody" objname="chassis"/>
-    <accelerometer name="chassis_accel" site="chassis_cg"/>
     <jointpos name="fl_steer_angle" joint="fl_steer"/>
     <jointpos name="fr_steer_angle" joint="fr_steer"/>
     <framepos name="fl_center_pos" objtype="site" objname="fl_center"/>

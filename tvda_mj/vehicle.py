@@ -130,7 +130,8 @@ class VehiclePlant:
         self._cg_vel = sensor("vehicle_cg_vel")
         self._quat = sensor("chassis_quat")
         self._angvel = sensor("chassis_angvel")
-        self._accel = sensor("chassis_accel")
+        # the chassis frame origin's acceleration (world frame): the free joint's qacc
+        self._chassis_dof = m.joint("chassis").dofadr[0]
         self._steer_adr = np.array([sensor("fl_steer_angle"), sensor("fr_steer_angle")])
         self._center_pos_adr = [sensor(f"{w}_center_pos") for w in WHEELS]
         self._center_vel_adr = [sensor(f"{w}_center_vel") for w in WHEELS]
@@ -181,6 +182,7 @@ class VehiclePlant:
         self._path: deque[tuple[float, float, float]] = deque(
             maxlen=int(rows) + 2 + len(scenario.summary_times_s))
         self._t_s = 0.0
+        self._finished = False  # finish() ran: the ledger holds the final state's energy
         self._set_initial_state(scenario.initial_speed_kmh / KMH_PER_M_S)
         self._kernel: VehicleKernel | None = None
         self._stale = False  # the kernel has stepped since the Python objects were pulled
@@ -213,6 +215,13 @@ class VehiclePlant:
             d.qvel[m.joint(AXLE_PREFIX + joint).dofadr[0]] = value
         mujoco.mj_forward(m, d)
         self._fz = d.sensordata[self._load].tolist()
+        self._record_energy()
+
+    def _record_energy(self) -> None:
+        """Kinetic + potential energy of the state MuJoCo last computed, into the ledger."""
+        m, d = self.model, self.data
+        mujoco.mj_energyPos(m, d)
+        mujoco.mj_energyVel(m, d)
         self.energy.state(float(d.energy[1]), float(d.energy[0]))
 
     # -- one step -----------------------------------------------------------------
@@ -223,7 +232,6 @@ class VehiclePlant:
         mujoco.mj_step1(self.model, d)
         self._t_s = t_s
         self._unwrap_yaw()
-        self.energy.state(float(d.energy[1]), float(d.energy[0]))
         self._qvel0[:] = d.qvel
         self._controls(t_s)
         self._tire_callback()
@@ -259,10 +267,12 @@ class VehiclePlant:
             self._kernel.finish()
             self._kernel.pull()
             self._stale = False
-            return
-        self._begin_step(t_s)
-        mujoco.mj_forward(self.model, self.data)
-        self._read_brakes()
+        else:
+            self._begin_step(t_s)
+            mujoco.mj_forward(self.model, self.data)
+            self._read_brakes()
+        self._record_energy()
+        self._finished = True
 
     def sync(self) -> None:
         """Bring the Python objects (tyres, motors, ledger) up to the kernel's state."""
@@ -417,12 +427,9 @@ class VehiclePlant:
         vx_w, vy_w = sd[self._cg_vel], sd[self._cg_vel + 1]
         yaw = self._yaw_unwrapped
         cos_y, sin_y = math.cos(yaw), math.sin(yaw)
-        # chassis accelerometer (proper acceleration, chassis frame) turned to the world:
-        # its horizontal part is the car's acceleration (gravity is vertical)
-        r = d.xmat[self._chassis_body].tolist()
-        a0, a1, a2 = sd[self._accel: self._accel + 3]
-        acc_x = r[0] * a0 + r[1] * a1 + r[2] * a2
-        acc_y = r[3] * a0 + r[4] * a1 + r[5] * a2
+        # the acceleration of the chassis frame origin (the CG at rest), world frame, at the
+        # state of the row: mj_step2 integrates qpos and qvel but leaves qacc as computed
+        acc_x, acc_y = d.qacc[self._chassis_dof: self._chassis_dof + 2].tolist()
         speed_kmh = math.sqrt(vx_w * vx_w + vy_w * vy_w) * KMH_PER_M_S
         steer_fl, steer_fr = self._steer_adr.tolist()
         values = [x, y, yaw * DEG_PER_RAD, sd[self._angvel + 2] * DEG_PER_RAD, speed_kmh,
@@ -454,6 +461,9 @@ class VehiclePlant:
     def summary(self, final: dict[str, float]) -> dict[str, float | None]:
         """Run-level figures for summary.json."""
         self.sync()
+        if not self._finished:  # a run that stopped early: the energy of where it stopped
+            mujoco.mj_forward(self.model, self.data)
+            self._record_energy()
         return {
             "max_speed_kmh": self._max_speed_kmh,
             "final_speed_kmh": final["speed_kmh"],

@@ -108,7 +108,7 @@ class Context(ctypes.Structure):
         ("main_motor", MotorConst), ("tv_motor", MotorConst), ("engine", EngineConst),
         # state and outputs
         ("t_s", c_double), ("delta_rad", c_double), ("yaw_unwrapped_rad", c_double),
-        ("energy_J", c_double), ("tv_speed_integral_Nm", c_double),
+        ("tv_speed_integral_Nm", c_double),
         *((n, _D4) for n in ("u_m", "v_m", "kappa", "alpha_rad", "slip_ratio", "slip_angle_rad",
                              "fx_N", "fy_N", "rolling_torque_Nm", "fz_N", "brake_cmd_Nm",
                              "brake_last_Nm", "brake_torque_Nm")),
@@ -117,7 +117,7 @@ class Context(ctypes.Structure):
         # indices and flags
         ("adr_cg_pos", c_int), ("adr_cg_vel", c_int), ("adr_quat", c_int),
         ("adr_main_motor_speed", c_int), ("adr_tv_motor_speed", c_int), ("adr_angvel", c_int),
-        ("adr_accel", c_int), ("adr_steer", c_int * 2), ("adr_axle_speed", c_int * 7),
+        ("chassis_dof", c_int), ("adr_steer", c_int * 2), ("adr_axle_speed", c_int * 7),
         ("adr_motor_torque", c_int * 2), ("coupling_eq", c_int * 2),
         *((n, _I4) for n in ("adr_load", "adr_center_pos", "adr_center_vel", "adr_spin",
                              "center_site", "wheel_body")),
@@ -330,7 +330,7 @@ class VehicleKernel:
         c.adr_cg_pos, c.adr_cg_vel, c.adr_quat = plant._cg_pos, plant._cg_vel, plant._quat
         c.adr_main_motor_speed = plant.axle.main_motor_speed_adr
         c.adr_tv_motor_speed = plant.axle.tv_motor_speed_adr
-        c.adr_angvel, c.adr_accel = plant._angvel, plant._accel
+        c.adr_angvel, c.chassis_dof = plant._angvel, plant._chassis_dof
         c.adr_steer[:] = plant._steer_adr.tolist()
         c.adr_axle_speed[:] = plant.axle.speed_adr.tolist()
         c.adr_motor_torque[:] = plant.axle.motor_torque_adr.tolist()
@@ -395,7 +395,6 @@ class VehicleKernel:
                 setattr(state, field, getattr(obj, attr))
         c.tv_speed_integral_Nm = plant.tv_speed.integral_Nm
         c.energy_totals_J[:] = [plant.energy.totals[k] for k in TERMS_IN + TERMS_LOSS]
-        c.energy_J = plant.energy.energy_J
         c.brake_set, c.brake_rows = int(plant._brake_set), int(plant._brake_rows)
 
     def pull(self) -> None:
@@ -419,7 +418,6 @@ class VehicleKernel:
         plant.tv_speed.integral_Nm = get("tv_speed_integral_Nm")
         for key, value in zip(TERMS_IN + TERMS_LOSS, get("energy_totals_J"), strict=True):
             plant.energy.totals[key] = value
-        plant.energy.energy_J = get("energy_J")
         plant._brake_set, plant._brake_rows = bool(c.brake_set), bool(c.brake_rows)
 
     def steps(self, first_step: int, n: int) -> int:

@@ -3,7 +3,7 @@
    One call advances the car n steps, each exactly as VehiclePlant.advance does
    in Python (the reference it is tested against, bit for bit):
 
-     mj_step1 -> yaw unwrap, energy state, qvel copy -> controls (time tables,
+     mj_step1 -> yaw unwrap, qvel copy -> controls (time tables,
      Ackermann, main motor or engine, TV motor, brakes) -> tyre forces (transient
      slip, eq. 25-32) into xfrc_applied, air drag -> mj_step2 -> wheel loads ->
      energy ledger.
@@ -325,7 +325,6 @@ static void begin_step(TvdaVehicle* c, mjModel* m, mjData* d, double t_s) {
   mj_step1(m, d);
   c->t_s = t_s;
   unwrap_yaw(c, d);
-  c->energy_J = d->energy[1] + d->energy[0];
   memcpy(c->qvel0, d->qvel, sizeof(double) * m->nv);
   controls(c, m, d, t_s);
   tire_callback(c, d);
@@ -356,10 +355,7 @@ int tvda_vehicle_read(const mjModel* m, const mjData* d, TvdaVehicle* c, double*
   double vx_w = sd[c->adr_cg_vel], vy_w = sd[c->adr_cg_vel + 1];
   double yaw = c->yaw_unwrapped_rad;
   double cos_y = cos(yaw), sin_y = sin(yaw);
-  const double* r = d->xmat + 9 * c->chassis_body;
-  const double* a = sd + c->adr_accel;
-  double acc_x = r[0] * a[0] + r[1] * a[1] + r[2] * a[2];
-  double acc_y = r[3] * a[0] + r[4] * a[1] + r[5] * a[2];
+  double acc_x = d->qacc[c->chassis_dof], acc_y = d->qacc[c->chassis_dof + 1];
   double shaft[2];
   for (int k = 0; k < 2; k++) {
     int row = 0;
