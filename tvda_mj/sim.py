@@ -17,6 +17,7 @@ import json
 import os
 import shutil
 import signal
+import threading
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -40,10 +41,6 @@ PLANTS = {"rig": RigPlant, "vehicle": VehiclePlant}
 PROGRESS_EVERY_STEPS = 500
 
 EXIT_OK, EXIT_ERROR, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
-
-
-class _Stop(Exception):
-    """Raised by the SIGTERM handler to end the loop like Ctrl-C."""
 
 
 @dataclass
@@ -189,8 +186,8 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
             for observer in observers:
                 observer.observe(row[0], data)
 
-    previous = signal.signal(signal.SIGTERM, _raise_stop) \
-        if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL else None
+    stop = _StopRequest()
+    previous = stop.install()
     warning_counts = data.warning.number  # a live view: MuJoCo's own NaN/Inf/instability checks
     wall0 = time.perf_counter()
     step = 0
@@ -212,18 +209,21 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
                 emit(step)
             if step % PROGRESS_EVERY_STEPS == 0:
                 progress.update(step * dt)
+            if stop.signum is not None:
+                status, message = "interrupted", f"interrupted at t = {step * dt:.6g} s"
+                break
             step += 1
         else:
             step = n_steps
-    except (KeyboardInterrupt, _Stop):
+    except KeyboardInterrupt:  # SIGINT while a handler of the caller's own was in place
         status, message = "interrupted", f"interrupted at t = {step * dt:.6g} s"
     except Exception as err:  # noqa: BLE001 - keep what was logged, say what happened
         status = "error"
         message = f"error at t = {step * dt:.6g} s: {type(err).__name__}: {err}"
         error_trace = traceback.format_exc()
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
         progress.done()
         for sink in sinks:
             sink.close()
@@ -266,5 +266,24 @@ def _next_stop(step: int, n_steps: int, every: int, checkpoint_steps: dict[int, 
     return min(stops)
 
 
-def _raise_stop(signum: int, frame: Any) -> None:
-    raise _Stop()
+class _StopRequest:
+    """SIGINT / SIGTERM during the loop, remembered and acted on after the current chunk
+    of steps (at most PROGRESS_EVERY_STEPS steps, a few ms), so that no row is cut in
+    the middle of being written."""
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+
+    def __call__(self, signum: int, frame: Any) -> None:
+        self.signum = signum
+
+    def install(self) -> dict[int, Any]:
+        """Take over SIGINT and SIGTERM where they have their default handlers (main thread
+        only); returns the handlers to put back."""
+        if threading.current_thread() is not threading.main_thread():
+            return {}
+        previous = {}
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            if signal.getsignal(signum) in (signal.SIG_DFL, signal.default_int_handler):
+                previous[signum] = signal.signal(signum, self)
+        return previous
