@@ -12,10 +12,14 @@ def test_run_benchmark_reports_positive_figures_under_the_documented_keys():
     result = run_benchmark(steps=200, run_repeats=1)  # one whole run per plant: keep it quick
     assert set(result) == {"rig", "vehicle", "targets"}
     for plant in ("rig", "vehicle"):
-        figures = result[plant]
-        assert set(figures) == {"bare_step_us", "full_step_us", "ratio", "real_time_factor"}
+        figures = dict(result[plant])
+        breakdown = figures.pop("whole_run_ms")
+        assert set(figures) == {"bare_step_us", "full_step_us", "ratio", "real_time_factor",
+                                "bare_real_time_factor"}
         for key, value in figures.items():
             assert isinstance(value, float) and math.isfinite(value) and value > 0, (plant, key)
+        assert set(breakdown) == {"build", "open", "steps", "logging", "close"}
+        assert all(math.isfinite(v) and v >= 0 for v in breakdown.values())
     assert isinstance(result["targets"], dict) and result["targets"]
     json.dumps(result)  # JSON-serialisable as it is
     text = format_benchmark(result)

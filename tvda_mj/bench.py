@@ -1,4 +1,4 @@
-"""Speed benchmark: what the Python plant costs on top of bare MuJoCo stepping.
+"""Speed benchmark: what the plant costs on top of bare MuJoCo stepping.
 
 For the bench rig (scenarios/torque_split.toml) and the car
 (scenarios/mu_split_tv_torque.toml), in one process:
@@ -7,12 +7,16 @@ For the bench rig (scenarios/torque_split.toml) and the car
   own compiled model and data, with data.ctrl and data.xfrc_applied left as the
   plant last wrote them (the MuJoCo floor: no inputs, no tyre callback);
 - `full_step_us`: mean wall time of one step of the run loop's plant work:
-  `plant.advance(t)`, plus `plant.read` every `scenario.log_every_steps` steps
-  (the telemetry row the loop logs);
+  `plant.advance_steps` in chunks up to each logged row, plus `plant.read` of
+  the row (for the car: the compiled kernel, its default);
 - `ratio` = full / bare;
 - `real_time_factor`: simulated seconds / wall seconds of a whole `sim.run` of
   the scenario, CSV and Rerun recording written (into a temporary directory,
-  progress off), plant construction and sink flushing included.
+  progress off), plant construction and sink flushing included;
+- `bare_real_time_factor`: timestep / bare_step_us, the real-time factor of
+  MuJoCo's stepping alone (the ceiling of `real_time_factor`);
+- `whole_run_ms`: where the median whole run's time went (summary.json's
+  wall_breakdown_s: build, open, steps, logging, close), in ms.
 
 Both step figures are measured from the same state: the real loop is run for a
 short warm-up, then each repetition runs `steps` full steps (continuing the
@@ -90,11 +94,12 @@ def _step_times_us(scenario: Scenario, steps: int, repeats: int) -> tuple[float,
     return statistics.median(full_us), statistics.median(bare_us)
 
 
-def _run_real_time_factor(scenario: Scenario, repeats: int) -> float:
-    """Median simulated / wall seconds of whole sim.run calls with CSV and Rerun output."""
+def _run_real_time_factor(scenario: Scenario, repeats: int) -> tuple[float, dict[str, float]]:
+    """Median simulated / wall seconds of whole sim.run calls with CSV and Rerun output, and
+    that run's summary wall_breakdown_s in ms."""
     from .sim import RunOptions, run
 
-    factors = []
+    factors, breakdowns = [], []
     with tempfile.TemporaryDirectory(prefix="tvda_bench_") as tmp:
         options = RunOptions(out_dir=Path(tmp), force=True, rerun=True, progress=False)
         for _ in range(repeats):
@@ -105,7 +110,9 @@ def _run_real_time_factor(scenario: Scenario, repeats: int) -> float:
                 raise RuntimeError(f"benchmark run of {scenario.name} ended {result.status}: "
                                    f"{result.summary.get('message', '')}")
             factors.append(result.summary["sim_time_s"] / wall)
-    return statistics.median(factors)
+            breakdowns.append({k: 1e3 * v for k, v in result.summary["wall_breakdown_s"].items()})
+    middle = sorted(range(len(factors)), key=factors.__getitem__)[len(factors) // 2]
+    return factors[middle], breakdowns[middle]
 
 
 def _target(description: str, value: float, limit: float, kind: str) -> dict[str, Any]:
@@ -136,11 +143,14 @@ def run_benchmark(steps: int = 5000, repeats: int = 5, run_repeats: int = 3) -> 
     for plant, file in SCENARIOS.items():
         scenario = load_scenario(SCENARIO_DIR / file)
         full_us, bare_us = _step_times_us(scenario, steps, repeats)
+        factor, breakdown = _run_real_time_factor(scenario, run_repeats)
         result[plant] = {
             "bare_step_us": bare_us,
             "full_step_us": full_us,
             "ratio": full_us / bare_us,
-            "real_time_factor": _run_real_time_factor(scenario, run_repeats),
+            "real_time_factor": factor,
+            "bare_real_time_factor": scenario.timestep_s / (bare_us * 1e-6),
+            "whole_run_ms": breakdown,
         }
     v = result["vehicle"]
     result["targets"] = {
@@ -163,11 +173,15 @@ def format_benchmark(result: dict) -> str:
     """A table of the figures with the targets beside them."""
     lines = ["tvda-mj benchmark (medians of repetitions; time.perf_counter)",
              f"{'':9s}{'bare mj_step':>14s}{'full step':>12s}{'full/bare':>11s}"
-             f"{'whole run':>14s}  scenario"]
+             f"{'whole run':>14s}{'bare steps':>13s}  scenario"]
     for plant, file in SCENARIOS.items():
         r = result[plant]
         lines.append(f"{plant:9s}{r['bare_step_us']:11.1f} us{r['full_step_us']:9.1f} us"
-                     f"{r['ratio']:11.2f}{r['real_time_factor']:12.1f} x  {file}")
+                     f"{r['ratio']:11.2f}{r['real_time_factor']:12.1f} x"
+                     f"{r['bare_real_time_factor']:11.1f} x  {file}")
+    for plant in SCENARIOS:
+        parts = ", ".join(f"{k} {v:.0f}" for k, v in result[plant]["whole_run_ms"].items())
+        lines.append(f"  {plant} whole run, ms: {parts}")
     t = result["targets"]
     ratio, rtf = t["vehicle_step_ratio"], t["vehicle_real_time_factor"]
     lines += ["targets",

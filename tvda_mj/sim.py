@@ -137,7 +137,10 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
         ScenarioError: for bad parameters or an existing run directory without --force;
             nothing is written then.
     """
+    clock = time.perf_counter
+    t_start = clock()
     plant = make_plant(scenario, options.kernel)
+    t_built = clock()
     run_dir = prepare_run_dir(scenario, options)
     write_json_atomic(run_dir / "params.json", scenario.to_dict())
     columns = ("time_s",) + tuple(plant.channels)
@@ -189,10 +192,12 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
     stop = _StopRequest()
     previous = stop.install()
     warning_counts = data.warning.number  # a live view: MuJoCo's own NaN/Inf/instability checks
-    wall0 = time.perf_counter()
+    wall0 = clock()
+    stepping = 0.0  # wall time inside the plant's steps
     step = 0
     try:
         while step <= n_steps:
+            t0 = clock()
             if step < n_steps:  # a chunk of steps up to the next row, checkpoint or progress
                 done = plant.advance_steps(step, _next_stop(step, n_steps, every,
                                                             checkpoint_steps) - step + 1)
@@ -200,6 +205,7 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
                 data.time = step * dt
                 plant.finish(data.time)  # sensors and forces of the final state
                 done = 1
+            stepping += clock() - t0
             step += done - 1  # the last step done
             if warning_counts.any():
                 status = "diverged"
@@ -225,9 +231,11 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
         for signum, handler in previous.items():
             signal.signal(signum, handler)
         progress.done()
+        t_close = clock()
         for sink in sinks:
             sink.close()
-    wall = time.perf_counter() - wall0
+    t_end = clock()
+    wall = t_end - wall0
     sim_time = step * dt
     summary = {
         "status": status,
@@ -243,6 +251,13 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
         "timestep_s": dt,
         "wall_s": wall,
         "real_time_factor": sim_time / wall if wall > 0 else None,
+        "wall_breakdown_s": {  # where the time of this run() went
+            "build": t_built - t_start,  # model and plant
+            "open": wall0 - t_built,  # run directory, params.json, sinks (first Rerun import)
+            "steps": stepping,  # the plant's steps (MuJoCo, controls, tyres)
+            "logging": t_close - wall0 - stepping,  # rows read and handed to the sinks
+            "close": t_end - t_close,  # sinks flushed and closed
+        },
         "checkpoints": checkpoints,
         **plant.summary(dict(zip(columns, row.tolist()))),
         "final": dict(zip(columns, row.tolist())),

@@ -1,7 +1,8 @@
 """Telemetry sinks: CSV file and Rerun recording. Sinks only observe.
 
-Both take rows of floats whose first column is time_s and write them as they
-come, so a run that stops early keeps everything logged so far. Rerun gets
+Both take rows of floats whose first column is time_s and write them in blocks
+as they come (close() writes the rest), so a run that stops early keeps
+everything logged so far and a long run does not grow in memory. Rerun gets
 every channel as a scalar entity `telemetry/<channel>` on the `sim_time`
 timeline (simulation seconds), sent in columns every `chunk_rows` rows, and,
 when given the model, the 3D scene (tvda_mj.rerun_scene: geometry once, body
@@ -11,6 +12,8 @@ poses and tyre forces at the telemetry rate) and a layout for the scenario.
 from __future__ import annotations
 
 import io
+import queue
+import threading
 from pathlib import Path
 from typing import Sequence
 
@@ -20,26 +23,65 @@ TIMELINE = "sim_time"
 ENTITY_ROOT = "telemetry"
 
 
+def repr_rows(rows: np.ndarray) -> str:
+    """CSV text of rows: each value as repr() writes it, the shortest text that reads back
+    to the same double."""
+    return "".join(",".join(map(repr, r)) + "\n" for r in rows.tolist())
+
+
 class CsvSink:
     """telemetry.csv: a header line, then one row per logged instant.
 
-    Floats are written with repr(), the shortest text that reads back to the
-    same double, so equal runs give byte-identical files.
+    Floats are written as repr() writes them, the shortest text that reads back to the
+    same double, so equal runs give byte-identical files. That text costs ~0.5 us a
+    value (~40 us a row of the car), so write() only copies the row into a block of
+    `block_rows`, and a writer thread formats full blocks and appends them in order,
+    on the other core while the simulation runs in MuJoCo and the compiled step (which
+    leave the GIL). close() hands over the rest and waits: the file is complete once
+    it returns.
     """
 
-    def __init__(self, path: Path, columns: Sequence[str]):
+    def __init__(self, path: Path, columns: Sequence[str], *, block_rows: int = 256):
         self.path = path
-        self._file: io.TextIOWrapper = open(path, "w", encoding="utf-8", newline="\n")
-        self._file.write(",".join(columns) + "\n")
+        self._file: io.BufferedWriter = open(path, "wb")
+        self._file.write((",".join(columns) + "\n").encode())
+        self._width, self._block_rows = len(columns), block_rows
+        self._block = np.empty((block_rows, self._width))
+        self._n = 0
+        self._error: BaseException | None = None
+        self._blocks: queue.SimpleQueue[np.ndarray | None] = queue.SimpleQueue()
+        self._writer = threading.Thread(target=self._write_blocks, name="tvda-csv", daemon=True)
+        self._writer.start()
 
     def write(self, row: np.ndarray) -> None:
         """Append one row."""
-        self._file.write(",".join(map(repr, row.tolist())) + "\n")
+        self._block[self._n] = row
+        self._n += 1
+        if self._n == self._block_rows:
+            self._blocks.put(self._block)
+            self._block, self._n = np.empty((self._block_rows, self._width)), 0
+
+    def _write_blocks(self) -> None:
+        while (block := self._blocks.get()) is not None:
+            try:
+                self._file.write(repr_rows(block).encode())
+            except BaseException as err:  # noqa: BLE001 - raised again by close()
+                self._error = self._error or err
 
     def close(self) -> None:
-        """Flush and close."""
-        if not self._file.closed:
+        """Write the rows left, wait for the writer and close; raises the writer's error."""
+        if self._file.closed:
+            return
+        try:
+            if self._n:
+                self._blocks.put(self._block[: self._n])
+                self._n = 0
+            self._blocks.put(None)
+            self._writer.join()
+        finally:
             self._file.close()
+        if self._error is not None:
+            raise self._error
 
 
 class RerunSink:
