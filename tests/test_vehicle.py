@@ -260,3 +260,14 @@ def test_results_converge_with_the_timestep():
     coarse, fine = final(1e-3), final(5e-4)
     assert coarse[0] == pytest.approx(fine[0], rel=1e-3)
     assert coarse[1] == pytest.approx(fine[1], rel=1e-3)
+
+
+def test_a_torque_table_beyond_the_motor_peak_is_warned_about_and_clamped():
+    """inputs.main_motor_torque_Nm at 500 N m against Table 2's 370: a static warning, and the
+    logged command is the envelope's 370 N m (at launch speed, below the base speed)."""
+    scenario = vehicle_scenario(duration_s=0.3, inputs={"main_motor_torque_Nm": [[0.0, 500.0]]})
+    plant = VehiclePlant(scenario)
+    [warning] = [w for w in plant.warnings() if "main_motor_torque_Nm" in w]
+    assert "reaches 500 N m" in warning and "main_motor.peak_torque_Nm = 370" in warning
+    run = drive(plant, 0.3)
+    assert run["main_motor_torque_cmd_Nm"][-1] == pytest.approx(370.0, rel=1e-12)

@@ -72,7 +72,7 @@ import math
 
 from .params import RPM_PER_RAD_S, MotorParams
 
-__all__ = ["envelope_torque_Nm", "Motor", "SpeedController"]
+__all__ = ["envelope_torque_Nm", "torque_table_warnings", "Motor", "SpeedController"]
 
 _RAD_S_PER_RPM = 1.0 / RPM_PER_RAD_S
 
@@ -95,6 +95,27 @@ def envelope_torque_Nm(params: MotorParams, speed_rad_s: float) -> float:
     if speed * params.peak_torque_Nm <= params.peak_power_W:
         return params.peak_torque_Nm
     return params.peak_power_W / speed
+
+
+def torque_table_warnings(inputs: dict, motors: dict[str, tuple[str, MotorParams]],
+                          consequence: str) -> list[str]:
+    """One warning per torque input table that asks more than its motor's peak torque.
+
+    Args:
+        inputs: the scenario's time tables by input name.
+        motors: input name -> (parameter group, that motor's parameters).
+        consequence: what happens to the excess, for the message.
+    """
+    out = []
+    for name, (group, motor) in motors.items():
+        table = inputs.get(name)
+        if table is None:
+            continue
+        peak = max(-table.min_value, table.max_value)
+        if peak > motor.peak_torque_Nm:
+            out.append(f"inputs.{name} reaches {peak:g} N m, beyond {group}.peak_torque_Nm = "
+                       f"{motor.peak_torque_Nm:g}; {consequence}")
+    return out
 
 
 class Motor:

@@ -17,6 +17,7 @@ import numpy as np
 from . import theory
 from .axle import RPM_PER_RAD_S, AxleProbe, driveline_warnings
 from .model import AXLE_PREFIX, build_rig
+from .motor import torque_table_warnings
 from .scenario import Scenario
 from .stepping import advance_steps_python
 
@@ -131,13 +132,8 @@ class RigPlant:
 
     def warnings(self) -> list[str]:
         """Static warnings about the set-up (known before the run)."""
-        out = driveline_warnings(self.params.driveline)
-        for name, motor in (("main_motor_torque_Nm", self.params.main_motor),
-                            ("tv_motor_torque_Nm", self.params.tv_motor)):
-            table = self.scenario.inputs.get(name)
-            if table is not None and max(-table.min_value, table.max_value) > motor.peak_torque_Nm:
-                group = name.replace("_torque_Nm", "")
-                out.append(f"inputs.{name} reaches {max(-table.min_value, table.max_value):g} N m, "
-                           f"beyond {group}.peak_torque_Nm = {motor.peak_torque_Nm:g}; the "
-                           "actuator clamps the command")
-        return out
+        p = self.params
+        return driveline_warnings(p.driveline) + torque_table_warnings(
+            self.scenario.inputs, {"main_motor_torque_Nm": ("main_motor", p.main_motor),
+                                   "tv_motor_torque_Nm": ("tv_motor", p.tv_motor)},
+            "the actuator clamps the command")

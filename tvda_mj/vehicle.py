@@ -31,7 +31,7 @@ from .energy import EnergyLedger
 from .model import AXLE_PREFIX, build_vehicle
 from .params import DEG_PER_RAD, KMH_PER_M_S, WHEELS
 from .engine import Engine
-from .motor import Motor, SpeedController, envelope_torque_Nm
+from .motor import Motor, SpeedController, envelope_torque_Nm, torque_table_warnings
 from .scenario import Scenario, ScenarioError
 from .stepping import KERNELS, advance_steps_python
 from .tire import TireSet
@@ -495,7 +495,12 @@ class VehiclePlant:
 
     def warnings(self) -> list[str]:
         """Static warnings about the set-up (known before the run)."""
-        out = driveline_warnings(self.params.driveline)
+        p = self.params
+        out = driveline_warnings(p.driveline) + torque_table_warnings(
+            self.scenario.inputs, {"main_motor_torque_Nm": ("main_motor", p.main_motor),
+                                   "tv_motor_torque_Nm": ("tv_motor", p.tv_motor)},
+            "the motor model clamps the command to Table 2's envelope (logged as "
+            "*_torque_cmd_Nm)")
         dt = self.scenario.timestep_s
         contact_timeconst = float(self.model.geom_solref[self.model.geom("fl_tire").id, 0])
         if 2.0 * dt > contact_timeconst:
