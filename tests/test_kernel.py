@@ -142,3 +142,13 @@ def test_cli_kernel_c_without_a_compiler_is_a_one_line_error(no_compiler):
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "--kernel c" in lines[0] and "no C compiler" in lines[0]
     assert not (no_compiler / "runs" / "mu_split_tv_torque").exists()
+
+
+def test_auto_falls_back_when_the_cache_cannot_be_written(tmp_path, monkeypatch):
+    """An unwritable cache directory is a reason to step in Python, not a crash."""
+    monkeypatch.setattr(vehicle_kernel, "_LIBRARY", None)
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    monkeypatch.setenv("TVDA_MJ_CACHE_DIR", str(blocker / "cache"))  # under a file: cannot mkdir
+    plant = VehiclePlant(vehicle_scenario(duration_s=0.1), kernel="auto")
+    assert plant.kernel == "python" and "cannot build or load" in plant.kernel_note

@@ -173,3 +173,52 @@ def test_load_scenario_of_any_file_gives_a_scenario_or_a_clean_error(tmp_path, t
         load_scenario(path)
     except ScenarioError as err:
         assert "\n" not in str(err) and str(path) in str(err)
+
+
+def test_car_divergence_in_the_compiled_step_stops_the_run_with_a_summary(tmp_path, monkeypatch):
+    """NaN in the car's state between two chunks: the compiled step's own warning check stops
+    the run as 'diverged' at the next step, the summary is written, and the energy balance is
+    withheld (MuJoCo has reset the state it would be measured on)."""
+    scenario = load_scenario(REPO / "scenarios/mu_split_tv_torque.toml",
+                             ["scenario.duration_s=0.5", "scenario.summary_times_s=[0.5]"])
+    real_make = sim.make_plant
+
+    def poisoned(sc, kernel="auto"):
+        plant = real_make(sc, kernel)
+        assert plant.kernel == "c"
+        chunk = plant.advance_steps
+
+        def chunk_then_poison(first, n):
+            done = chunk(first, n)
+            if first + done - 1 == 100:
+                plant.data.qvel[0] = float("nan")
+            return done
+        plant.advance_steps = chunk_then_poison
+        return plant
+
+    monkeypatch.setattr(sim, "make_plant", poisoned)
+    result = sim.run(scenario, sim.RunOptions(out_dir=tmp_path, rerun=False, progress=False))
+    assert (result.status, result.exit_code) == ("diverged", sim.EXIT_DIVERGED)
+    summary = json.loads((result.run_dir / "summary.json").read_text())
+    assert summary["message"].startswith("diverged at t = 0.101 s")
+    assert summary["energy_balance"] is None
+
+
+def test_a_failed_telemetry_write_ends_the_run_as_an_error_with_a_summary(tmp_path, monkeypatch):
+    """The CSV writer fails (a full disk): status 'error', exit code 1, summary.json says which
+    file, and the file holds no rows after the failure (no gap)."""
+    import errno
+
+    from tvda_mj import telemetry
+
+    def full_disk(rows):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(telemetry, "repr_rows", full_disk)
+    scenario = load_scenario(REPO / "scenarios/torque_split.toml",
+                             ["scenario.duration_s=3.5", "scenario.summary_times_s=[3.5]"])
+    result = sim.run(scenario, sim.RunOptions(out_dir=tmp_path, rerun=False, progress=False))
+    assert (result.status, result.exit_code) == ("error", sim.EXIT_ERROR)
+    summary = json.loads((result.run_dir / "summary.json").read_text())
+    assert "telemetry.csv" in summary["message"] and "No space left" in summary["message"]
+    assert (result.run_dir / "telemetry.csv").read_text().count("\n") == 1  # the header only

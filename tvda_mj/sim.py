@@ -233,7 +233,12 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
         progress.done()
         t_close = clock()
         for sink in sinks:
-            sink.close()
+            try:
+                sink.close()
+            except Exception as err:  # noqa: BLE001 - e.g. a full disk: say so in summary.json
+                if status == "ok":
+                    status, error_trace = "error", traceback.format_exc()
+                    message = f"cannot write {getattr(sink, 'path', 'the recording')}: {err}"
     t_end = clock()
     wall = t_end - wall0
     sim_time = step * dt

@@ -63,10 +63,12 @@ class CsvSink:
 
     def _write_blocks(self) -> None:
         while (block := self._blocks.get()) is not None:
+            if self._error is not None:
+                continue  # after a failed write, no later rows: the file ends where it failed
             try:
                 self._file.write(repr_rows(block).encode())
             except BaseException as err:  # noqa: BLE001 - raised again by close()
-                self._error = self._error or err
+                self._error = err
 
     def close(self) -> None:
         """Write the rows left, wait for the writer and close; raises the writer's error."""

@@ -461,9 +461,15 @@ class VehiclePlant:
     def summary(self, final: dict[str, float]) -> dict[str, float | None]:
         """Run-level figures for summary.json."""
         self.sync()
-        if not self._finished:  # a run that stopped early: the energy of where it stopped
-            mujoco.mj_forward(self.model, self.data)
-            self._record_energy()
+        balance = None  # a diverged state (MuJoCo resets it) or a MuJoCo error: no balance
+        if not self.data.warning.number.any():
+            try:
+                if not self._finished:  # a run that stopped early: where it stopped
+                    mujoco.mj_forward(self.model, self.data)
+                    self._record_energy()
+                balance = self.energy.balance()
+            except mujoco.FatalError:
+                pass
         return {
             "max_speed_kmh": self._max_speed_kmh,
             "final_speed_kmh": final["speed_kmh"],
@@ -472,7 +478,7 @@ class VehiclePlant:
             "main_motor_energy_J": final["main_motor_energy_J"],
             "tv_motor_energy_J": final["tv_motor_energy_J"],
             "brake_energy_J": final["brake_energy_J"],
-            "energy_balance": self.energy.balance(),
+            "energy_balance": balance,
         }
 
     def turning_radius_m(self) -> float | None:

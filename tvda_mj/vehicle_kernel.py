@@ -216,16 +216,21 @@ def library() -> ctypes.CDLL:
         return _LIBRARY
     header = c_header()
     lib_mujoco = _mujoco_library()
+    compiler = shutil.which(os.environ.get("CC", "cc")) or ""
     key = hashlib.sha256("\0".join((SOURCE.read_text(encoding="utf-8"), header, " ".join(CFLAGS),
-                                    mujoco.__version__, str(lib_mujoco), platform.machine()))
-                         .encode()).hexdigest()[:16]
+                                    mujoco.__version__, str(lib_mujoco), platform.machine(),
+                                    compiler)).encode()).hexdigest()[:16]
     path = cache_dir() / f"vehicle_kernel-{key}.so"
-    if not path.exists():
-        _compile(header, lib_mujoco, path)
     try:
-        lib = ctypes.CDLL(str(path))
+        if not path.exists():
+            _compile(header, lib_mujoco, path)
+        try:
+            lib = ctypes.CDLL(str(path))
+        except OSError:  # e.g. built on another machine sharing the cache: build it here
+            _compile(header, lib_mujoco, path)
+            lib = ctypes.CDLL(str(path))
     except OSError as err:
-        raise KernelUnavailable(f"cannot load {path}: {err}") from None
+        raise KernelUnavailable(f"cannot build or load {path}: {err}") from None
     fn = lib.tvda_vehicle_steps
     fn.argtypes = [ctypes.c_void_p, ctypes.c_void_p, POINTER(Context), ctypes.c_longlong, c_int,
                    c_int]
