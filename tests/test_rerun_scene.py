@@ -86,7 +86,7 @@ def vehicle_rrd(tmp_path_factory):
     scene.log_geometry()
     rec.send_blueprint(blueprint(kind_of("steer_tv_0", "vehicle"), list(plant.channels)))
     tires = TireForceProbe(plant.model)
-    m, d = plant.model, plant.data
+    d = plant.data
     dt, n = scenario.timestep_s, 500
     times, checks = [], []
     for step in range(n + 1):

@@ -26,24 +26,32 @@ from tvda_mj.scenario import Scenario, ScenarioError, load_scenario, parse_set, 
 REPO = Path(__file__).resolve().parent.parent
 
 
+def poison_after_step(monkeypatch, last_good_step: int, kernel: str) -> None:
+    """Make sim.run's plant (stepping with `kernel`) turn NaN once the run loop's chunk ending
+    at last_good_step is done: the next step diverges."""
+    real_make = sim.make_plant
+
+    def poisoned(sc, kernel_option="auto"):
+        plant = real_make(sc, kernel_option)
+        assert plant.kernel == kernel
+        chunk = plant.advance_steps
+
+        def chunk_then_poison(first, n):
+            done = chunk(first, n)
+            if first + done - 1 == last_good_step:
+                plant.data.qvel[0] = float("nan")
+            return done
+        plant.advance_steps = chunk_then_poison
+        return plant
+
+    monkeypatch.setattr(sim, "make_plant", poisoned)
+
+
 def test_divergence_stops_the_run_and_keeps_the_telemetry(tmp_path, monkeypatch):
     """A state that turns NaN at t = 0.05 s: status 'diverged', exit code 3, the message names
     the time and MuJoCo's warning, and every row before it is on disk."""
     scenario = load_scenario(REPO / "scenarios/torque_split.toml")
-    real_make = sim.make_plant
-
-    def poisoned(sc, kernel="auto"):
-        plant = real_make(sc, kernel)
-        advance = plant.advance
-
-        def advance_then_poison(t):
-            advance(t)
-            if abs(t - 0.05) < 1e-9:
-                plant.data.qvel[0] = float("nan")
-        plant.advance = advance_then_poison
-        return plant
-
-    monkeypatch.setattr(sim, "make_plant", poisoned)
+    poison_after_step(monkeypatch, 50, "python")
     result = sim.run(scenario, sim.RunOptions(out_dir=tmp_path, rerun=True, progress=False))
     assert (result.status, result.exit_code) == ("diverged", sim.EXIT_DIVERGED)
     summary = json.loads((result.run_dir / "summary.json").read_text())
@@ -181,22 +189,7 @@ def test_car_divergence_in_the_compiled_step_stops_the_run_with_a_summary(tmp_pa
     withheld (MuJoCo has reset the state it would be measured on)."""
     scenario = load_scenario(REPO / "scenarios/mu_split_tv_torque.toml",
                              ["scenario.duration_s=0.5", "scenario.summary_times_s=[0.5]"])
-    real_make = sim.make_plant
-
-    def poisoned(sc, kernel="auto"):
-        plant = real_make(sc, kernel)
-        assert plant.kernel == "c"
-        chunk = plant.advance_steps
-
-        def chunk_then_poison(first, n):
-            done = chunk(first, n)
-            if first + done - 1 == 100:
-                plant.data.qvel[0] = float("nan")
-            return done
-        plant.advance_steps = chunk_then_poison
-        return plant
-
-    monkeypatch.setattr(sim, "make_plant", poisoned)
+    poison_after_step(monkeypatch, 100, "c")
     result = sim.run(scenario, sim.RunOptions(out_dir=tmp_path, rerun=False, progress=False))
     assert (result.status, result.exit_code) == ("diverged", sim.EXIT_DIVERGED)
     summary = json.loads((result.run_dir / "summary.json").read_text())

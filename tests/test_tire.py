@@ -54,20 +54,19 @@ def run(ts: TireSet, steps: int, vx, vy, omega, fz, lam) -> None:
 
 # --- eq. (26): the pure-slip Magic Formula ----------------------------------------------
 
+@pytest.mark.parametrize("direction", ("longitudinal", "lateral"))
 @pytest.mark.parametrize("axle", AXLES)
-def test_magic_formula_is_eq26_longitudinal_on_a_grid(axle):
+def test_magic_formula_is_eq26_on_a_grid(axle, direction):
+    """F_x0 over slip ratios (B_x, C_x, E_x) and F_y0 over slip angles (B_y, C_y, E_y)."""
     p = AXLES[axle]
-    for s, fz, lam in itertools.product(SLIPS, LOADS_N, LAMBDAS):
-        got = float(magic_formula(s, fz, lam, p.b_x, p.c_x, p.e_x))
-        assert got == pytest.approx(fx0(float(s), fz, lam, p), rel=1e-12, abs=0.0), (s, fz, lam)
-
-
-@pytest.mark.parametrize("axle", AXLES)
-def test_magic_formula_is_eq26_lateral_on_a_grid(axle):
-    p = AXLES[axle]
-    for a, fz, lam in itertools.product(ALPHAS_RAD, LOADS_N, LAMBDAS):
-        got = float(magic_formula(a, fz, lam, p.b_y, p.c_y, p.e_y))
-        assert got == pytest.approx(fy0(float(a), fz, lam, p), rel=1e-12, abs=0.0), (a, fz, lam)
+    if direction == "longitudinal":
+        slips, coefficients, closed_form = SLIPS, (p.b_x, p.c_x, p.e_x), fx0
+    else:
+        slips, coefficients, closed_form = ALPHAS_RAD, (p.b_y, p.c_y, p.e_y), fy0
+    for x, fz, lam in itertools.product(slips, LOADS_N, LAMBDAS):
+        got = float(magic_formula(x, fz, lam, *coefficients))
+        assert got == pytest.approx(closed_form(float(x), fz, lam, p), rel=1e-12, abs=0.0), \
+            (x, fz, lam)
 
 
 @pytest.mark.parametrize("axle", AXLES)

@@ -11,8 +11,6 @@ torque sensor between shaft and load reads.
 
 from __future__ import annotations
 
-import math
-
 import mujoco
 import numpy as np
 

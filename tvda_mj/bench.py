@@ -61,7 +61,7 @@ def _step_times_us(scenario: Scenario, steps: int, repeats: int) -> tuple[float,
 
     plant = PLANTS[scenario.model](scenario)
     model, data = plant.model, plant.data
-    dt, every = scenario.timestep_s, scenario.log_every_steps
+    every = scenario.log_every_steps
     row = np.zeros(len(plant.channels))
     advance_steps, read, mj_step = plant.advance_steps, plant.read, mujoco.mj_step
     spec = mujoco.mjtState.mjSTATE_INTEGRATION
