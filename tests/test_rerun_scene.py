@@ -11,10 +11,12 @@ import rerun as rr
 from rerun.chunk import RrdReader
 
 from conftest import rig_scenario, vehicle_scenario
+
+REPO = Path(__file__).resolve().parent.parent
 from tvda_mj.compare import compare_runs
 from tvda_mj.model import AXLE_MEMBERS, WHEELS
 from tvda_mj.rerun_scene import (SceneLogger, TireForceProbe, _qconj, _qmul, blueprint,
-                                 entity_name, kind_of)
+                                 entity_name)
 from tvda_mj.rig import RigPlant
 from tvda_mj.vehicle import VehiclePlant
 
@@ -84,7 +86,7 @@ def vehicle_rrd(tmp_path_factory):
     rec = _recording(path, "vehicle")
     scene = SceneLogger(plant.model, rec, spin_slowdown=SLOWDOWN, chunk_rows=20)
     scene.log_geometry()
-    rec.send_blueprint(blueprint(kind_of("steer_tv_0", "vehicle"), list(plant.channels)))
+    rec.send_blueprint(blueprint("steering", list(plant.channels)))
     tires = TireForceProbe(plant.model)
     d = plant.data
     dt, n = scenario.timestep_s, 500
@@ -170,7 +172,7 @@ def test_bench_scene_and_blueprint_reference_only_present_channels(tmp_path):
     scene = SceneLogger(plant.model, rec, spin_slowdown=100.0)
     scene.log_geometry()
     channels = ["tv_motor_speed_rpm", "left_shaft_torque_Nm"]
-    rec.send_blueprint(blueprint(kind_of("speed_principle", "rig"), channels))
+    rec.send_blueprint(blueprint("bench", channels))
     for step in range(50):
         plant.data.time = step * 0.001
         plant.advance(plant.data.time)
@@ -185,12 +187,14 @@ def test_bench_scene_and_blueprint_reference_only_present_channels(tmp_path):
     assert sorted(queries) == ["$origin/left_shaft_torque_Nm", "$origin/tv_motor_speed_rpm"]
 
 
-def test_kind_of_and_unknown_inputs():
-    assert kind_of("torque_split", "rig") == "bench"
-    assert kind_of("steer_tv_plus15", "vehicle") == "steering"
-    assert kind_of("mu_split_tv_speed", "vehicle") == "mu_split"
-    assert kind_of("esc_vs_tvda_tv", "vehicle") == "esc"
-    assert kind_of("launch", "vehicle") == "steering"
+def test_layout_kind_and_unknown_inputs():
+    from tvda_mj.scenario import layout_kind, load_scenario
+
+    kind = {n: layout_kind(load_scenario(REPO / f"scenarios/{n}.toml")) for n in (
+        "torque_split", "steer_tv_plus15", "mu_split_tv_speed", "esc_vs_tvda_tv")}
+    assert kind == {"torque_split": "bench", "steer_tv_plus15": "steering",
+                    "mu_split_tv_speed": "mu_split", "esc_vs_tvda_tv": "esc"}
+    assert layout_kind(vehicle_scenario()) == "steering"  # a car on uniform mu, no yaw mode
     assert entity_name("axle/main_motor_rotor") == "axle_main_motor_rotor"
     with pytest.raises(ValueError, match="blueprint kind"):
         blueprint("drift", [])

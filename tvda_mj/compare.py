@@ -17,7 +17,7 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from .rerun_scene import TIMELINE, entity_name, kind_of
+from .rerun_scene import KINDS, TIMELINE, entity_name
 
 ROOT = "runs"
 
@@ -32,7 +32,8 @@ FAMILIES = {
     "esc": ("left_shaft_torque_Nm", "right_shaft_torque_Nm", "rl_brake_torque_Nm",
             "rr_brake_torque_Nm", "speed_kmh", "yaw_rate_deg_s", "y_m"),
 }
-"""Default plots per scenario kind (tvda_mj.rerun_scene.kind_of), in order."""
+"""Default plots per layout kind (summary.json `layout`, tvda_mj.scenario.layout_kind), in
+order."""
 
 PALETTE = ((31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
            (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207))
@@ -67,12 +68,16 @@ def read_run(run_dir: Path) -> tuple[list[str], np.ndarray]:
     return header[1:], table
 
 
-def _model_of(run_dir: Path, channels: Sequence[str]) -> str:
+def _layout_of(run_dir: Path, channels: Sequence[str]) -> str:
+    """The run's layout kind as its summary.json records it; for a run without one (still
+    running, or from an older version), bench or steering by its channels."""
     try:
-        params = json.loads((run_dir / "params.json").read_text(encoding="utf-8"))
-        return params["scenario"]["model"]
+        kind = json.loads((run_dir / "summary.json").read_text(encoding="utf-8"))["layout"]
+        if kind in KINDS:
+            return kind
     except (OSError, ValueError, KeyError, TypeError):
-        return "vehicle" if "yaw_rate_deg_s" in channels else "rig"
+        pass
+    return "steering" if "yaw_rate_deg_s" in channels else "bench"
 
 
 def choose_channels(runs: dict[str, tuple[Path, list[str]]]) -> list[str]:
@@ -81,7 +86,7 @@ def choose_channels(runs: dict[str, tuple[Path, list[str]]]) -> list[str]:
     common = set.intersection(*(set(ch) for _, ch in runs.values()))
     kinds = []
     for path, ch in runs.values():
-        kind = kind_of(path.name, _model_of(path, ch))
+        kind = _layout_of(path, ch)
         if kind not in kinds:
             kinds.append(kind)
     chosen: list[str] = []

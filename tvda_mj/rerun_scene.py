@@ -22,11 +22,12 @@ do not alias at the logging rate (pick s so the fastest member turns less than
 about a quarter turn per logged row). MuJoCo's data are not touched: the
 displayed poses are recomputed from the recorded ones at flush time.
 
-Typical use from a run loop (see the module's report for where):
+Typical use from a run loop (tvda_mj.telemetry.RerunSink does this; layout_kind is
+tvda_mj.scenario's):
 
     scene = SceneLogger(plant.model, rerun_sink.rec, spin_slowdown=50)
     scene.log_geometry()
-    rerun_sink.rec.send_blueprint(blueprint(kind_of(name, model_kind), list(plant.channels)))
+    rerun_sink.rec.send_blueprint(blueprint(layout_kind(scenario), list(plant.channels)))
     tires = TireForceProbe(plant.model)            # vehicle only
     ... every logged row:
     scene.record(t_s, plant.data)
@@ -470,20 +471,6 @@ class TireForceProbe:
 # ----------------------------------------------------------------------------- blueprints
 
 KINDS = ("bench", "steering", "mu_split", "esc")
-
-
-def kind_of(scenario_name: str, model: str) -> str:
-    """The blueprint kind of a scenario: "bench" for the rig; for the car "esc" when "esc"
-    is one of the name's '_'-separated words (esc_vs_tvda_tv), "mu_split" for names
-    starting mu_split, "steering" for those starting steer and for any other."""
-    if model == "rig":
-        return "bench"
-    name = scenario_name.lower()
-    if "esc" in re.split(r"[_.\-]", name):
-        return "esc"
-    if name.startswith("mu_split"):
-        return "mu_split"
-    return "steering"
 
 
 def _series(name: str, wanted: Sequence[str], channels: Sequence[str]) -> rrb.TimeSeriesView | None:

@@ -342,6 +342,20 @@ def _short(value: Any, limit: int = 60) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
+def layout_kind(scenario: Scenario) -> str:
+    """Which experiment the scenario is, for its Rerun layout and the plots `tvda compare`
+    picks: bench (the rig), esc (a yaw mode making a wheel-torque difference), mu_split
+    (mu differs left/right) or steering (anything else)."""
+    if scenario.model == "rig":
+        return "bench"
+    p = scenario.params
+    if p.control.yaw_mode in ("tvda", "esc"):
+        return "esc"
+    if p.road.mu_left != p.road.mu_right:
+        return "mu_split"
+    return "steering"
+
+
 def find_scenarios(directory: str | Path) -> list[Path]:
     """The scenario files of a directory, sorted by name."""
     return sorted(Path(directory).glob("*.toml"))

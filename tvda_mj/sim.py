@@ -32,7 +32,7 @@ from .progress import Progress
 from .rig import RigPlant
 from .vehicle import VehiclePlant
 from .vehicle_kernel import KernelUnavailable
-from .scenario import Scenario, ScenarioError
+from .scenario import Scenario, ScenarioError, layout_kind
 from .telemetry import CsvSink, RerunSink
 
 PLANTS = {"rig": RigPlant, "vehicle": VehiclePlant}
@@ -85,18 +85,6 @@ def prepare_run_dir(scenario: Scenario, options: RunOptions) -> Path:
         raise ScenarioError(f"--out {options.out_dir}: cannot make the run directory "
                             f"{run_dir} ({err.strerror or err})") from None
     return run_dir
-
-
-def layout_kind(scenario: Scenario) -> str:
-    """Which Rerun layout fits the scenario: bench, steering, mu_split or esc."""
-    if scenario.model == "rig":
-        return "bench"
-    p = scenario.params
-    if p.control.yaw_mode in ("tvda", "esc"):
-        return "esc"
-    if p.road.mu_left != p.road.mu_right:
-        return "mu_split"
-    return "steering"
 
 
 def write_json_atomic(path: Path, obj: Any) -> None:
@@ -251,6 +239,7 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
         "overrides": list(scenario.overrides),
         "warnings": plant.warnings() + ([plant.kernel_note] if plant.kernel_note else []),
         "kernel": plant.kernel,
+        "layout": layout_kind(scenario),
         "sim_time_s": sim_time,
         "steps": step,
         "timestep_s": dt,
