@@ -74,7 +74,7 @@ def driveline_warnings(dl: DrivelineParams) -> list[str]:
     if dl.i3_on_criterion:
         return []
     crit = theory.i3_design_criterion(dl.k, dl.i2)
-    res = 1.0 + dl.k - dl.k * dl.i2 * dl.i3
+    res = theory.total_torque_residual(1.0, dl.k, dl.i2, dl.i3)
     return [f"driveline.i3 = {dl.i3:g} is off the design criterion (1+k)/(k i2) = {crit:.5g}: "
             f"driving straight the TV motor turns at {res:+.4g} x the housing speed, and T_tv "
             f"changes the total drive torque by {res:+.4g} x T_tv (eq. 3 and 7)"]

@@ -24,15 +24,12 @@ loop, so the plant's own state stays consistent), saves the MuJoCo state, runs
 `steps` bare steps from it and restores it. Every figure is the median over the
 repetitions (time.perf_counter). The targets are benchmarks, not tests.
 
-    python -m tvda_mj.bench [--json] [--steps N]
+    tvda bench [--json] [--steps N]        (the command line is tvda_mj/cli.py)
 """
 
 from __future__ import annotations
 
-import argparse
-import json
 import statistics
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -41,9 +38,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from .scenario import Scenario, load_scenario
+from .scenario import SCENARIO_DIR, Scenario, load_scenario
 
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 SCENARIOS = {"rig": "torque_split.toml", "vehicle": "mu_split_tv_torque.toml"}
 """Benchmarked plant -> scenario file in scenarios/."""
 
@@ -154,11 +150,13 @@ def run_benchmark(steps: int = 5000, repeats: int = 5, run_repeats: int = 3) -> 
         }
     v = result["vehicle"]
     result["targets"] = {
-        "vehicle_step_ratio": _target("vehicle full step <= 1.5 x bare mj_step", v["ratio"],
-                                      VEHICLE_RATIO_MAX, "max"),
-        "vehicle_real_time_factor": _target("mu-split run (mu_split_tv_torque) >= 50 x real time",
-                                            v["real_time_factor"], VEHICLE_REAL_TIME_FACTOR_MIN,
-                                            "min"),
+        "vehicle_step_ratio": _target(
+            f"vehicle full step <= {VEHICLE_RATIO_MAX:g} x bare mj_step", v["ratio"],
+            VEHICLE_RATIO_MAX, "max"),
+        "vehicle_real_time_factor": _target(
+            f"mu-split run ({Path(SCENARIOS['vehicle']).stem}) >= "
+            f"{VEHICLE_REAL_TIME_FACTOR_MIN:g} x real time", v["real_time_factor"],
+            VEHICLE_REAL_TIME_FACTOR_MIN, "min"),
     }
     return result
 
@@ -182,26 +180,7 @@ def format_benchmark(result: dict) -> str:
     for plant in SCENARIOS:
         parts = ", ".join(f"{k} {v:.0f}" for k, v in result[plant]["whole_run_ms"].items())
         lines.append(f"  {plant} whole run, ms: {parts}")
-    t = result["targets"]
-    ratio, rtf = t["vehicle_step_ratio"], t["vehicle_real_time_factor"]
-    lines += ["targets",
-              f"  vehicle full step <= {ratio['limit']:g} x bare: {ratio['value']:.2f} x  -> "
-              f"{_verdict(ratio)}",
-              f"  mu-split run >= {rtf['limit']:g} x real time: {rtf['value']:.1f} x  -> "
-              f"{_verdict(rtf)}"]
+    lines.append("targets")
+    for target in result["targets"].values():
+        lines.append(f"  {target['description']}: {target['value']:.2f} x  -> {_verdict(target)}")
     return "\n".join(lines)
-
-
-def main(argv: list[str] | None = None) -> int:
-    """python -m tvda_mj.bench [--json] [--steps N]"""
-    p = argparse.ArgumentParser(prog="python -m tvda_mj.bench", description=__doc__.split("\n")[0])
-    p.add_argument("--json", action="store_true", help="print the figures as JSON")
-    p.add_argument("--steps", type=int, default=5000, help="steps per timed repetition")
-    args = p.parse_args(argv)
-    result = run_benchmark(steps=args.steps)
-    print(json.dumps(result, indent=2) if args.json else format_benchmark(result))
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -12,10 +12,9 @@ import sys
 from pathlib import Path
 
 from .params import ParameterError
-from .scenario import ScenarioError, find_scenarios, load_scenario
+from .scenario import SCENARIO_DIR, ScenarioError, find_scenarios, load_scenario
 from .stepping import KERNEL_HELP, KERNELS
 
-DEFAULT_SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
 
 
 class _Parser(argparse.ArgumentParser):
@@ -49,7 +48,7 @@ def _parser() -> argparse.ArgumentParser:
     ck.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="override a dotted key with a TOML value")
     ls = sub.add_parser("list", help="list the scenarios of a directory")
-    ls.add_argument("directory", nargs="?", default=str(DEFAULT_SCENARIO_DIR))
+    ls.add_argument("directory", nargs="?", default=str(SCENARIO_DIR))
     cp = sub.add_parser("compare", help="one Rerun recording overlaying several runs")
     cp.add_argument("run_dirs", nargs="+", help="run directories, e.g. runs/steer_tv_minus15")
     cp.add_argument("--out", default="runs/compare.rrd", help="output .rrd (default: "

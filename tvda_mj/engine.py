@@ -25,14 +25,13 @@ from __future__ import annotations
 
 import math
 
-from .params import RPM_PER_RAD_S, EngineParams
+from .params import RAD_S_PER_RPM, EngineParams
 
-_RAD_S_PER_RPM = 1.0 / RPM_PER_RAD_S
 
 
 def full_load_torque_Nm(p: EngineParams, speed_rad_s: float) -> float:
     """The full-load curve of EngineParams at |speed|."""
-    rpm = abs(speed_rad_s) / _RAD_S_PER_RPM
+    rpm = abs(speed_rad_s) / RAD_S_PER_RPM
     if rpm >= p.max_speed_rpm:
         return 0.0
     if rpm <= p.idle_speed_rpm:
@@ -40,10 +39,10 @@ def full_load_torque_Nm(p: EngineParams, speed_rad_s: float) -> float:
     if rpm < p.peak_torque_from_rpm:
         f = (rpm - p.idle_speed_rpm) / (p.peak_torque_from_rpm - p.idle_speed_rpm)
         return p.peak_torque_Nm * (p.idle_torque_fraction + (1.0 - p.idle_torque_fraction) * f)
-    power_limited = p.peak_power_W / (rpm * _RAD_S_PER_RPM)
+    power_limited = p.peak_power_W / (rpm * RAD_S_PER_RPM)
     if rpm <= p.max_power_to_rpm:
         return min(p.peak_torque_Nm, power_limited)
-    at_corner = min(p.peak_torque_Nm, p.peak_power_W / (p.max_power_to_rpm * _RAD_S_PER_RPM))
+    at_corner = min(p.peak_torque_Nm, p.peak_power_W / (p.max_power_to_rpm * RAD_S_PER_RPM))
     return at_corner * (p.max_speed_rpm - rpm) / (p.max_speed_rpm - p.max_power_to_rpm)
 
 

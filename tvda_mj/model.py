@@ -32,9 +32,7 @@ from dm_control import mjcf  # noqa: E402
 from .params import G_M_S2, WHEELS, DrivelineParams, ParameterError, Params  # noqa: E402
 
 MJCF_DIR = Path(__file__).resolve().parent.parent / "mjcf"
-AXLE_XML = MJCF_DIR / "axle.xml"
 RIG_XML = MJCF_DIR / "rig.xml"
-VEHICLE_XML = MJCF_DIR / "vehicle.xml"
 SCENE_XML = MJCF_DIR / "scene.xml"
 
 COUPLING_TIMECONST_PER_TIMESTEP = 2.0
@@ -260,8 +258,7 @@ def _set_corner_geometry(root: mjcf.RootElement, params: Params) -> None:
     for w in WHEELS:
         wheel = root.find("body", f"{w}_wheel")
         wheel.inertial.mass = 0.5 * m_u
-        side = TRANSVERSE_INERTIA_FRACTION * v.wheel_inertia_kg_m2
-        wheel.inertial.diaginertia = [side, v.wheel_inertia_kg_m2, side]
+        _spin_inertia(wheel, v.wheel_inertia_kg_m2)
         knuckle = root.find("body", f"{w}_knuckle")
         upright_mass = 0.5 * m_u - (knuckle.inertial.mass if knuckle is not None else 0.0)
         root.find("body", f"{w}_upright").inertial.mass = upright_mass

@@ -70,11 +70,10 @@ from __future__ import annotations
 
 import math
 
-from .params import RPM_PER_RAD_S, MotorParams
+from .params import RAD_S_PER_RPM, MotorParams
 
 __all__ = ["envelope_torque_Nm", "torque_table_warnings", "Motor", "SpeedController"]
 
-_RAD_S_PER_RPM = 1.0 / RPM_PER_RAD_S
 
 
 def envelope_torque_Nm(params: MotorParams, speed_rad_s: float) -> float:
@@ -90,7 +89,7 @@ def envelope_torque_Nm(params: MotorParams, speed_rad_s: float) -> float:
         / |speed| above it, 0 beyond the peak speed.
     """
     speed = abs(speed_rad_s)
-    if speed > params.peak_speed_rpm * _RAD_S_PER_RPM:
+    if speed > params.peak_speed_rpm * RAD_S_PER_RPM:
         return 0.0
     if speed * params.peak_torque_Nm <= params.peak_power_W:
         return params.peak_torque_Nm

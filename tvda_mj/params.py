@@ -23,6 +23,9 @@ G_M_S2 = 9.81
 RPM_PER_RAD_S = 30.0 / math.pi
 """rpm per rad/s."""
 
+RAD_S_PER_RPM = 1.0 / RPM_PER_RAD_S
+"""rad/s per rpm."""
+
 DEG_PER_RAD = 180.0 / math.pi
 """degrees per radian."""
 

@@ -17,14 +17,12 @@ or date metadata, fixed style, fonts shipped with matplotlib). matplotlib is an
 optional dependency (`pip install 'tvda_mj[report]'`), imported only when a
 report is written; pyplot is not used, so no global backend is touched.
 
-    python -m tvda_mj.report [RUNS_DIR] [OUT_DIR]     # default: runs report
+    tvda report [RUNS_DIR] [--out OUT_DIR]     # default: runs, RUNS_DIR/report
 """
 
 from __future__ import annotations
 
-import argparse
 import json
-import sys
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,7 +33,7 @@ import numpy as np
 from . import theory
 from .params import DrivelineParams
 
-__all__ = ["write_report", "FIGURES", "FigureSpec", "Run", "load_run", "main"]
+__all__ = ["write_report", "FIGURES", "FigureSpec", "Run", "load_run"]
 
 INSTALL_HINT = "pip install 'tvda_mj[report]'"
 
@@ -620,24 +618,3 @@ def write_report(runs_dir: Path, out_dir: Path) -> list[Path]:
             _draw(spec, {name: cache[name] for name in spec.requirements()}, path)
             written.append(path)
     return written
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """Command line: `python -m tvda_mj.report [RUNS_DIR] [OUT_DIR]`."""
-    parser = argparse.ArgumentParser(prog="python -m tvda_mj.report",
-                                     description="Draw the paper's figures from run directories.")
-    parser.add_argument("runs_dir", nargs="?", default="runs", type=Path)
-    parser.add_argument("out_dir", nargs="?", default="report", type=Path)
-    args = parser.parse_args(argv)
-    try:
-        written = write_report(args.runs_dir, args.out_dir)
-    except ImportError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    for path in written:
-        print(f"wrote {path}")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -57,6 +57,10 @@ INPUTS: dict[str, dict[str, str]] = {
 SPEED_INPUTS = ("left_shaft_speed_rpm", "right_shaft_speed_rpm")
 
 _NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+NAME_RULE = "must be letters, digits, '_', '-' or '.', not starting with '.' or '-'"
+"""What a run or sweep name (a directory name) may be; `valid_name` checks it."""
+SCENARIO_DIR = Path(__file__).resolve().parent.parent / "scenarios"
+"""The paper's scenarios (scenarios/ of the repository)."""
 _KEY_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
 MAX_TIMESTEP_S = 0.01
 """Largest timestep accepted: the car and the bench run stably up to here (the
@@ -218,10 +222,9 @@ def validate(raw: dict[str, Any], origin: str, overrides: tuple[str, ...] = ()) 
             raise ScenarioError(f"{origin}: scenario.{key}: missing; required: name, model, "
                                 "duration_s, timestep_s, log_rate_hz")
     name = _string(origin, "scenario.name", sc["name"])
-    if not _NAME_RE.match(name):
-        raise ScenarioError(f"{origin}: scenario.name = {name!r}: must be letters, digits, "
-                            "'_', '-' or '.', not starting with '.' or '-' (it names the run "
-                            "directory)")
+    if not valid_name(name):
+        raise ScenarioError(f"{origin}: scenario.name = {name!r}: {NAME_RULE} (it names the "
+                            "run directory)")
     model = _string(origin, "scenario.model", sc["model"])
     if model not in MODELS:
         raise ScenarioError(f"{origin}: scenario.model = {model!r}: must be one of "
@@ -354,6 +357,11 @@ def layout_kind(scenario: Scenario) -> str:
     if p.road.mu_left != p.road.mu_right:
         return "mu_split"
     return "steering"
+
+
+def valid_name(name: str) -> bool:
+    """Whether name can name a run or sweep directory (NAME_RULE)."""
+    return bool(_NAME_RE.match(name))
 
 
 def find_scenarios(directory: str | Path) -> list[Path]:

@@ -152,7 +152,7 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
         observers.append(rerun_sink)
     data = plant.data
     dt, n_steps, every = scenario.timestep_s, scenario.n_steps, scenario.log_every_steps
-    checkpoint_steps = {min(n_steps, round(t / dt)): t for t in scenario.summary_times_s}
+    checkpoint_steps = {min(n_steps, round(t / dt)) for t in scenario.summary_times_s}
     checkpoints: list[dict[str, Any]] = []
     row = np.zeros(len(columns))
     lo = np.full(len(columns), np.inf)
@@ -199,8 +199,7 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
                 status = "diverged"
                 message = f"diverged at t = {step * dt:.6g} s: {_warning_text(warning_counts)}"
                 break
-            if step % every == 0 or step == n_steps or step in checkpoint_steps:
-                emit(step)
+            emit(step)  # when the step is a logged row or a checkpoint
             if step % PROGRESS_EVERY_STEPS == 0:
                 progress.update(step * dt)
             if stop.signum is not None:
@@ -266,7 +265,7 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
     return RunResult(status=status, exit_code=code, run_dir=run_dir, summary=summary)
 
 
-def _next_stop(step: int, n_steps: int, every: int, checkpoint_steps: dict[int, float]) -> int:
+def _next_stop(step: int, n_steps: int, every: int, checkpoint_steps: set[int]) -> int:
     """Last step of the chunk from `step`: the next logged row, checkpoint or progress
     update, and never the final instant (that is plant.finish)."""
     stops = [-(-step // every) * every, -(-step // PROGRESS_EVERY_STEPS) * PROGRESS_EVERY_STEPS,

@@ -20,7 +20,7 @@ import math
 from dataclasses import dataclass
 
 from . import theory
-from .params import G_M_S2, Params, VehicleParams
+from .params import G_M_S2, KMH_PER_M_S, RAD_S_PER_RPM, Params, VehicleParams
 
 __all__ = [
     "G_M_S2", "Requirement", "aero_constant", "grade_angle_rad",
@@ -30,9 +30,6 @@ __all__ = [
     "tv_peak_speed_attainable_rpm", "power_at_kW", "verdict", "size_motors",
     "format_report",
 ]
-
-_KMH_PER_M_S = 3.6
-"""km/h per m/s."""
 
 _KMH_PER_M_RPM = 0.377
 """The paper's constant of eq. (16): V = 0.377 R_w N (V in km/h, R_w in m, N in rpm),
@@ -48,7 +45,7 @@ def aero_constant(vehicle: VehicleParams) -> float:
     Returns:
         The divisor turning C_D A V^2 (V in km/h) into the drag force in N.
     """
-    return 2.0 * _KMH_PER_M_S ** 2 / vehicle.air_density_kg_m3
+    return 2.0 * KMH_PER_M_S ** 2 / vehicle.air_density_kg_m3
 
 
 def grade_angle_rad(grade_percent: float) -> float:
@@ -134,7 +131,7 @@ def power_for_acceleration_kW(vehicle: VehicleParams, accel_time_s: float,
     cda = vehicle.drag_coefficient * vehicle.frontal_area_m2
     delta = vehicle.rotating_mass_factor
     v, t = target_speed_kmh, accel_time_s
-    kinetic = delta * m * v ** 2 / (2.0 * _KMH_PER_M_S)
+    kinetic = delta * m * v ** 2 / (2.0 * KMH_PER_M_S)
     rolling = m * G_M_S2 * f * v * t / 1.5
     aero = cda * v ** 3 * t / (aero_constant(vehicle) * 2.5)
     return (kinetic + rolling + aero) / (3600.0 * t)
@@ -213,7 +210,7 @@ def adhesion_limited_speed_kmh(turning_radius_m: float, lateral_adhesion: float)
     Returns:
         The speed at which the lateral acceleration reaches mu g, in km/h.
     """
-    return math.sqrt(lateral_adhesion * G_M_S2 * turning_radius_m) * _KMH_PER_M_S
+    return math.sqrt(lateral_adhesion * G_M_S2 * turning_radius_m) * KMH_PER_M_S
 
 
 def tv_peak_speed_attainable_rpm(params: Params) -> float:
@@ -248,7 +245,7 @@ def power_at_kW(torque_Nm: float, speed_rpm: float) -> float:
     Returns:
         The power in kW.
     """
-    return torque_Nm * speed_rpm * math.pi / 30.0 / 1000.0
+    return torque_Nm * speed_rpm * RAD_S_PER_RPM / 1000.0
 
 
 def verdict(required: float, table2: float | None) -> str:
@@ -388,7 +385,7 @@ def size_motors(params: Params) -> list[Requirement]:
 
     p_corner = power_at_kW(tv.peak_torque_Nm, tv.peak_speed_rpm)
     base = tv.base_speed_rpm
-    torque_at_peak_speed = tv.peak_power_W / (tv.peak_speed_rpm * math.pi / 30.0)
+    torque_at_peak_speed = tv.peak_power_W / (tv.peak_speed_rpm * RAD_S_PER_RPM)
     p_req_corner = power_at_kW(t17, n20)
     out.append(_req(
         "TV motor power at peak torque and peak speed", "P = T N pi/30", p_corner, "kW",
@@ -402,7 +399,7 @@ def size_motors(params: Params) -> list[Requirement]:
            f"{tv.peak_torque_Nm:g} N m is available."
            if n20a <= base else
            f"Even the attainable {n20a:.1f} rpm is above the base speed: only "
-           f"{tv.peak_power_W / (n20a * math.pi / 30.0):.1f} N m is available there.")))
+           f"{tv.peak_power_W / (n20a * RAD_S_PER_RPM):.1f} N m is available there.")))
     return out
 
 

@@ -43,19 +43,14 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 from typing import Any, Callable, Iterable, Iterator, Protocol, Sequence, TextIO
 
-from .scenario import ScenarioError, load_scenario, parse_set
+from .scenario import NAME_RULE, ScenarioError, load_scenario, parse_set, valid_name
 
 SUMMARY_FIELDS = ("max_speed_kmh", "final_speed_kmh", "final_yaw_rate_deg_s", "turning_radius_m",
                   "main_motor_energy_J", "tv_motor_energy_J", "wall_s", "real_time_factor")
 """Scalar summary.json fields copied into sweep.csv (those that any point has)."""
 
-STATUSES = ("ok", "diverged", "interrupted", "error", "not_run")
-"""Point statuses in sweep.csv: sim.run's three, a Python error in the worker,
-and points never started (the sweep was interrupted)."""
-
 MAX_NAME_CHARS = 150
 _UNSAFE = re.compile(r"[^A-Za-z0-9_.-]+")
-_NAME_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
 
 Grid = list[tuple[str, list]]
 
@@ -328,9 +323,8 @@ def run_sweep(scenario_path: str | Path, grid: Grid, out_dir: str | Path = "runs
     base_overrides = list(overrides)
     base = load_scenario(scenario_path, base_overrides)
     sweep_name = name or f"{base.name}__sweep"
-    if not _NAME_RE.match(sweep_name):
-        raise ScenarioError(f"sweep name {sweep_name!r}: must be letters, digits, '_', '-' or "
-                            "'.', not starting with '.' or '-'")
+    if not valid_name(sweep_name):
+        raise ScenarioError(f"sweep name {sweep_name!r}: {NAME_RULE}")
     points = grid_points(grid)
     names = point_names(base.name, points)
     point_sets = []

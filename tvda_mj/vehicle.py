@@ -162,7 +162,11 @@ class VehiclePlant:
         self.brake_torque_Nm = [0.0] * 4  # acting (friction-loss rows), magnitude
         self.energy = EnergyLedger(dt)
         self._steer_dof = np.array([m.joint("fl_steer").dofadr[0], m.joint("fr_steer").dofadr[0]])
-        self._damping = m.dof_damping.copy()
+        # plain lists for the Python step's loops
+        self._steer_dof_list = self._steer_dof.tolist()
+        self._damping_list = m.dof_damping.tolist()
+        self._steer_adr_list = self._steer_adr.tolist()
+        self._axle_speed_adr_list = self.axle.speed_adr.tolist()
         self._qvel0 = np.zeros(m.nv)
         self._p_tyre = self._p_roll = self._p_drag = 0.0
         self.tv_speed = SpeedController(c.tv_speed_kp_Nm_s_per_rad, c.tv_speed_ki_Nm_per_rad, dt)
@@ -391,9 +395,9 @@ class VehiclePlant:
         p_constraint = p_steer = p_damper = 0.0
         for vj, fj in zip(v, d.qfrc_constraint.tolist()):
             p_constraint += vj * fj
-        for j in self._steer_dof.tolist():
+        for j in self._steer_dof_list:
             p_steer += v[j] * float(d.qfrc_actuator[j])
-        for cj, vj in zip(self._damping.tolist(), v):
+        for cj, vj in zip(self._damping_list, v):
             p_damper += cj * vj * vj
         self.energy.add(
             self.main_motor.mech_power_W, self.tv_motor.mech_power_W, p_steer,
@@ -431,7 +435,7 @@ class VehiclePlant:
         # state of the row: mj_step2 integrates qpos and qvel but leaves qacc as computed
         acc_x, acc_y = d.qacc[self._chassis_dof: self._chassis_dof + 2].tolist()
         speed_kmh = math.sqrt(vx_w * vx_w + vy_w * vy_w) * KMH_PER_M_S
-        steer_fl, steer_fr = self._steer_adr.tolist()
+        steer_fl, steer_fr = self._steer_adr_list
         values = [x, y, yaw * DEG_PER_RAD, sd[self._angvel + 2] * DEG_PER_RAD, speed_kmh,
                   cos_y * acc_x + sin_y * acc_y, -sin_y * acc_x + cos_y * acc_y,
                   self._delta_rad * DEG_PER_RAD, sd[steer_fl] * DEG_PER_RAD,
@@ -441,7 +445,7 @@ class VehiclePlant:
             values += (t.slip_ratio[i], t.slip_angle_rad[i] * DEG_PER_RAD, self._fz[i],
                        t.fx_N[i], t.fy_N[i], sd[self._spin_adr[i]] * RPM_PER_RAD_S, t.kappa[i],
                        t.alpha_rad[i] * DEG_PER_RAD, self.brake_torque_Nm[i])
-        values += [sd[a] * RPM_PER_RAD_S for a in self.axle.speed_adr.tolist()]
+        values += [sd[a] * RPM_PER_RAD_S for a in self._axle_speed_adr_list]
         t_main, t_tv = self.axle.motor_torques_Nm()
         t_left, t_right = self.axle.shaft_torques_Nm()
         mm, tv = self.main_motor, self.tv_motor

@@ -38,8 +38,7 @@ import mujoco
 import numpy as np
 
 from .energy import TERMS_IN, TERMS_LOSS
-from .engine import _RAD_S_PER_RPM
-from .params import DEG_PER_RAD, KMH_PER_M_S, RPM_PER_RAD_S
+from .params import DEG_PER_RAD, KMH_PER_M_S, RAD_S_PER_RPM, RPM_PER_RAD_S
 from .tire import (KAPPA_LIMIT, ROLLING_RESISTANCE_FADE_M_S, SLIP_SPEED_FLOOR_M_S,
                    TAN_ALPHA_LIMIT)
 
@@ -326,7 +325,7 @@ class VehicleKernel:
                 idle_speed_rpm=ep.idle_speed_rpm, idle_torque_fraction=ep.idle_torque_fraction,
                 peak_torque_Nm=ep.peak_torque_Nm, peak_torque_from_rpm=ep.peak_torque_from_rpm,
                 peak_power_W=ep.peak_power_W, max_power_to_rpm=ep.max_power_to_rpm,
-                max_speed_rpm=ep.max_speed_rpm, rad_s_per_rpm=_RAD_S_PER_RPM)
+                max_speed_rpm=ep.max_speed_rpm, rad_s_per_rpm=RAD_S_PER_RPM)
         else:
             c.main_motor = self._motor_const(plant.main_motor)
         c.yaw_mode = YAW_MODES[plant.yaw_mode]
@@ -378,7 +377,7 @@ class VehicleKernel:
                           phi22=motor._phi22, gamma1=motor._gamma1, gamma2=motor._gamma2,
                           efficiency=motor._efficiency, peak_torque_Nm=mp.peak_torque_Nm,
                           peak_power_W=mp.peak_power_W,
-                          peak_speed_rad_s=mp.peak_speed_rpm * (1.0 / RPM_PER_RAD_S))
+                          peak_speed_rad_s=mp.peak_speed_rpm * RAD_S_PER_RPM)
 
     def _motor_maps(self):
         plant = self.plant
