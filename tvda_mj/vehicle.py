@@ -156,9 +156,7 @@ class VehiclePlant:
         self.yaw_mode = c.yaw_mode
         self._spin_dof = np.array([m.joint(f"{w}_spin").dofadr[0] for w in WHEELS])
         self._brake_max = [p.brakes.max_torque_front_Nm] * 2 + [p.brakes.max_torque_rear_Nm] * 2
-        self.brake_cmd_Nm = [0.0] * 4
-        self._brake_last = [0.0] * 4
-        self._brake_set = self._brake_rows = False
+        self.brake_cmd_Nm = [0.0] * 4  # the brake torques asked for in this step
         self.brake_torque_Nm = [0.0] * 4  # acting (friction-loss rows), magnitude
         self.energy = EnergyLedger(dt)
         self._steer_dof = np.array([m.joint("fl_steer").dofadr[0], m.joint("fr_steer").dofadr[0]])
@@ -311,12 +309,9 @@ class VehiclePlant:
             brake[side] = min(abs(difference), self._brake_max[side])
         d.ctrl[self.axle.tv_motor_act] = self.tv_motor.step(command, tv_speed)
         # MuJoCo builds the friction-loss rows in mj_step1, so a brake command acts from the
-        # next step on (1 ms); _brake_rows says whether this step has any
-        self._brake_rows = self._brake_set
-        if brake != self._brake_last:
+        # next step on (1 ms)
+        if brake != self.model.dof_frictionloss[self._spin_dof].tolist():
             self.model.dof_frictionloss[self._spin_dof] = brake
-            self._brake_last = list(brake)
-        self._brake_set = any(brake)
 
     def _tire_callback(self) -> None:
         """Tyre forces from the state after mj_step1, applied at the contact points."""
@@ -376,8 +371,6 @@ class VehiclePlant:
         torque = self.brake_torque_Nm
         torque[:] = (0.0, 0.0, 0.0, 0.0)
         power = 0.0
-        if not self._brake_rows:
-            return 0.0
         rows = np.flatnonzero(d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_FRICTION_DOF)
         for row in rows:
             i = int(np.flatnonzero(self._spin_dof == d.efc_id[row])[0])

@@ -110,7 +110,7 @@ class Context(ctypes.Structure):
         ("tv_speed_integral_Nm", c_double),
         *((n, _D4) for n in ("u_m", "v_m", "kappa", "alpha_rad", "slip_ratio", "slip_angle_rad",
                              "fx_N", "fy_N", "rolling_torque_Nm", "fz_N", "brake_cmd_Nm",
-                             "brake_last_Nm", "brake_torque_Nm")),
+                             "brake_torque_Nm")),
         ("p_tyre_W", c_double), ("p_roll_W", c_double), ("p_drag_W", c_double),
         ("main", MotorState), ("tv", MotorState), ("energy_totals_J", c_double * 9),
         # indices and flags
@@ -123,7 +123,7 @@ class Context(ctypes.Structure):
         ("chassis_body", c_int), ("steer_act", c_int * 2), ("main_motor_act", c_int),
         ("tv_motor_act", c_int), ("spin_dof", _I4), ("steer_dof", c_int * 2),
         ("split_by_lane", c_int), ("engine_drive", c_int), ("yaw_mode", c_int),
-        ("tv_speed_mode", c_int), ("brake_set", c_int), ("brake_rows", c_int),
+        ("tv_speed_mode", c_int),
         ("table_n", c_int * len(INPUTS)),
         # pointers
         ("table_t", POINTER(c_double) * len(INPUTS)), ("table_v", POINTER(c_double) * len(INPUTS)),
@@ -274,7 +274,7 @@ _TIRE_STATE = {"u": "u_m", "v": "v_m", "kappa": "kappa", "alpha_rad": "alpha_rad
 """tvda_mj.tire.TireSet attribute -> Context field (lists of four)."""
 _PLANT_SCALARS = {"_t_s": "t_s", "_delta_rad": "delta_rad", "_yaw_unwrapped": "yaw_unwrapped_rad",
                   "_p_tyre": "p_tyre_W", "_p_roll": "p_roll_W", "_p_drag": "p_drag_W"}
-_PLANT_LISTS = {"_fz": "fz_N", "brake_cmd_Nm": "brake_cmd_Nm", "_brake_last": "brake_last_Nm",
+_PLANT_LISTS = {"_fz": "fz_N", "brake_cmd_Nm": "brake_cmd_Nm",
                 "brake_torque_Nm": "brake_torque_Nm"}
 
 
@@ -399,11 +399,10 @@ class VehicleKernel:
                 setattr(state, field, getattr(obj, attr))
         c.tv_speed_integral_Nm = plant.tv_speed.integral_Nm
         c.energy_totals_J[:] = [plant.energy.totals[k] for k in TERMS_IN + TERMS_LOSS]
-        c.brake_set, c.brake_rows = int(plant._brake_set), int(plant._brake_rows)
 
     def pull(self) -> None:
         """Copy the context's state back into the plant's Python objects."""
-        plant, c = self.plant, self.ctx
+        plant = self.plant
         x = self.doubles.tolist()
 
         def get(field: str):
@@ -422,7 +421,6 @@ class VehicleKernel:
         plant.tv_speed.integral_Nm = get("tv_speed_integral_Nm")
         for key, value in zip(TERMS_IN + TERMS_LOSS, get("energy_totals_J"), strict=True):
             plant.energy.totals[key] = value
-        plant._brake_set, plant._brake_rows = bool(c.brake_set), bool(c.brake_rows)
 
     def steps(self, first_step: int, n: int) -> int:
         """Advance n steps (step j at (first_step + j) dt; first_step < 0: from data.time).

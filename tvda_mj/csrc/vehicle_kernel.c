@@ -174,19 +174,11 @@ static void controls(TvdaVehicle* c, mjModel* m, mjData* d, double t_s) {
     brake[side] = c->brake_max_Nm[side] < want ? c->brake_max_Nm[side] : want;
   }
   d->ctrl[c->tv_motor_act] = motor_step(&c->tv_motor, &c->tv, command, tv_speed, c->dt);
-  c->brake_rows = c->brake_set;
-  int changed = 0, any = 0;
-  for (int i = 0; i < 4; i++) {
-    if (brake[i] != c->brake_last_Nm[i]) changed = 1;
-    if (brake[i] != 0.0) any = 1;
-  }
-  if (changed) {
-    for (int i = 0; i < 4; i++) {
-      m->dof_frictionloss[c->spin_dof[i]] = brake[i];
-      c->brake_last_Nm[i] = brake[i];
-    }
-  }
-  c->brake_set = any;
+  int changed = 0;
+  for (int i = 0; i < 4; i++)
+    if (brake[i] != m->dof_frictionloss[c->spin_dof[i]]) changed = 1;
+  if (changed)
+    for (int i = 0; i < 4; i++) m->dof_frictionloss[c->spin_dof[i]] = brake[i];
 }
 
 /* tire.py TireSet.update for wheel i */
@@ -291,7 +283,6 @@ static void tire_callback(TvdaVehicle* c, mjData* d) {
 /* vehicle.py VehiclePlant._read_brakes: acting brake torques; returns their power */
 static double read_brakes(TvdaVehicle* c, const mjData* d) {
   for (int i = 0; i < 4; i++) c->brake_torque_Nm[i] = 0.0;
-  if (!c->brake_rows) return 0.0;
   double power = 0.0;
   for (int row = 0; row < d->nefc; row++) {
     if (d->efc_type[row] != mjCNSTR_FRICTION_DOF) continue;
