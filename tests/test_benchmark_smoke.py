@@ -20,7 +20,10 @@ def test_run_benchmark_reports_positive_figures_under_the_documented_keys():
             assert isinstance(value, float) and math.isfinite(value) and value > 0, (plant, key)
         assert set(breakdown) == {"build", "open", "steps", "logging", "close"}
         assert all(math.isfinite(v) and v >= 0 for v in breakdown.values())
-    assert isinstance(result["targets"], dict) and result["targets"]
+    assert set(result["targets"]) == {"vehicle_step_ratio", "vehicle_real_time_factor"}
+    for target in result["targets"].values():
+        assert isinstance(target["met"], bool) and target["factor"] > 0
+        assert target["met"] == (target["factor"] <= 1.0)
     json.dumps(result)  # JSON-serialisable as it is
     text = format_benchmark(result)
     assert "rig" in text and "vehicle" in text and "targets" in text

@@ -45,6 +45,24 @@ def test_engine_torque_follows_a_first_order_lag_within_full_load():
     assert engine.torque_Nm == pytest.approx(250.0, rel=1e-9)
 
 
+def test_closed_throttle_drags_at_the_drag_torque_and_burns_no_fuel():
+    """A demand below -drag_torque_Nm is held at -drag_torque_Nm (engine braking); dragging
+    does work on the engine (negative shaft work) and burns no fuel."""
+    engine = Engine(P, 1e-3)
+    for _ in range(5000):
+        engine.step(-500.0, 2500.0 * RPM)
+    assert engine.torque_Nm == pytest.approx(-P.drag_torque_Nm, rel=1e-9)
+    assert engine.mech_energy_J < 0.0 and engine.source_energy_J == 0.0
+
+
+def test_fuel_energy_is_shaft_work_over_efficiency_when_driving():
+    engine = Engine(P, 1e-3)
+    for _ in range(3000):
+        engine.step(120.0, 2500.0 * RPM)
+    assert engine.mech_energy_J > 0.0
+    assert engine.source_energy_J == pytest.approx(engine.mech_energy_J / P.efficiency, rel=1e-12)
+
+
 def engine_turn(tv_Nm: float):
     plant = VehiclePlant(vehicle_scenario(
         duration_s=3.0, initial_speed_kmh=40.0,

@@ -93,3 +93,39 @@ def test_vehicle_build_does_not_depend_on_earlier_builds():
     for other in (again, from_tree):
         assert other.keys() == first.keys()
         assert [k for k in first if not np.array_equal(first[k], other[k])] == []
+
+
+@pytest.mark.parametrize("overrides", (
+    {},
+    {"vehicle": {"mass_kg": 1800.0, "cg_height_m": 0.5, "cg_to_front_axle_m": 1.2,
+                 "roll_inertia_kg_m2": 700.0, "yaw_inertia_kg_m2": 2000.0},
+     "driveline": {"k": 3.0}},
+))
+def test_balanced_car_has_the_parameters_mass_cg_and_inertia(overrides):
+    """The whole compiled car at rest: total mass m, CG L_f behind the front axle on the centre
+    line at height h, and its inertia tensor about the CG diag(roll, pitch, yaw), summed body
+    by body from MuJoCo's own masses, COMs and inertias (parallel-axis theorem)."""
+    from tvda_mj.model import build_vehicle
+
+    p = build_params(overrides)
+    v = p.vehicle
+    model = build_vehicle(p, 0.001)
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    root = model.body("chassis").id
+    bodies = [b for b in range(1, model.nbody) if model.body_rootid[b] == root]
+    mass = sum(float(model.body_mass[b]) for b in bodies)
+    cg = sum(model.body_mass[b] * data.xipos[b] for b in bodies) / mass
+    inertia = np.zeros((3, 3))
+    for b in bodies:
+        rot = data.ximat[b].reshape(3, 3)
+        d = data.xipos[b] - cg
+        inertia += rot @ np.diag(model.body_inertia[b]) @ rot.T
+        inertia += model.body_mass[b] * (d @ d * np.eye(3) - np.outer(d, d))
+    front_axle_x = data.site_xpos[model.site("fl_center").id][0]
+    assert mass == pytest.approx(v.mass_kg, rel=1e-9)
+    assert front_axle_x - cg[0] == pytest.approx(v.cg_to_front_axle_m, rel=1e-9)
+    assert cg[1] == pytest.approx(0.0, abs=1e-9)
+    assert cg[2] == pytest.approx(v.cg_height_m, rel=1e-9)
+    want = np.diag([v.roll_inertia_kg_m2, v.pitch_inertia_kg_m2, v.yaw_inertia_kg_m2])
+    np.testing.assert_allclose(inertia, want, rtol=0.0, atol=1e-6 * v.yaw_inertia_kg_m2)

@@ -115,7 +115,7 @@ def test_every_wheel_and_axle_member_has_a_pose_per_logged_row(vehicle_rrd):
     chunks = _chunks(vehicle_rrd["path"])
     bodies = [f"{w}_wheel" for w in WHEELS] + [f"axle/{b}" for b in AXLE_MEMBERS] + ["chassis"]
     for body in bodies:
-        entity = "/scene/" + entity_name(body)
+        entity = "/scene/" + body.replace("/", "_")  # e.g. /scene/axle_sun, /scene/fl_wheel
         assert entity == "/" + vehicle_rrd["scene"].body_paths[body]
         transforms = [c for c in chunks[entity]
                       if "Transform3D:quaternion" in c.to_record_batch().schema.names]

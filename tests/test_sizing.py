@@ -150,7 +150,6 @@ def test_eq17_tv_peak_torque_from_table2_main_motor_torque():
 def test_eq17_table2_tv_torque_is_below_by_18_9_percent():
     req = by_equation(sizing.size_motors(Params()), "(17)")
     assert req.table2_meets is False
-    assert f"{(666 - 540) / 666 * 100:.1f} %" == "18.9 %"
     assert req.verdict == "Table 2 is below the requirement by 18.9 %"
 
 
@@ -337,3 +336,14 @@ def test_requirement_is_frozen():
 def test_sizing_targets_defaults_are_table1():
     s = SizingTargets()
     assert (s.max_speed_kmh, s.max_grade_percent, s.accel_speed_kmh) == (150.0, 30.0, 100.0)
+
+
+def test_rotating_mass_factor_follows_from_the_wheel_and_rotor_inertias():
+    """VehicleParams' delta = 1.05 of eq. (14) is the rounded 1 + (4 J_wheel + J_rotor
+    (i1 i2)^2) / (m R^2) of the simulated car's own inertias (its source note says 1.049)."""
+    p = Params()
+    v, dl = p.vehicle, p.driveline
+    delta = 1.0 + (4.0 * v.wheel_inertia_kg_m2 + dl.main_motor_rotor_inertia_kg_m2
+                   * (dl.i1 * dl.i2) ** 2) / (v.mass_kg * v.wheel_radius_m ** 2)
+    assert delta == pytest.approx(1.049, abs=5e-4)
+    assert v.rotating_mass_factor == pytest.approx(delta, abs=5e-3)

@@ -411,3 +411,37 @@ def test_sliding_tyre_stores_no_more_deflection_than_it_can_use():
     for _ in range(200):
         tires.update([0.0] * 4, [0.0] * 4, [-x for x in spin], [4000.0] * 4, [1.0] * 4)
     assert tires.fx_N[0] < 0.0
+
+
+@pytest.mark.parametrize("case", STEADY_CASES)
+def test_reported_kinematic_slips_are_eq25_and_eq30_31(case):
+    """The telemetry's <w>_slip_ratio and <w>_slip_angle_deg (from the wheel's state, no
+    relaxation): (R omega - V_x) / V_x and -arctan(V_y / |V_x|), above the 0.5 m/s floor."""
+    ts, vx, vy, omega, _, _ = settle_steady(case)
+    for i in range(4):
+        assert abs(vx[i]) > 0.5
+        assert ts.slip_ratio[i] == pytest.approx((RADIUS_M * omega[i] - vx[i]) / vx[i], rel=1e-12)
+        assert ts.slip_angle_rad[i] == pytest.approx(-math.atan(vy[i] / abs(vx[i])), rel=1e-12)
+
+
+def test_sliding_tyre_stores_no_more_lateral_deflection_than_it_can_use():
+    """A wheel pushed sideways at standstill (1 m/s) stops deflecting at alpha' = 80 deg,
+    where eq. (26) gives 99 % of lambda F_z; reversed, the force turns once that stored
+    deflection (tan 80 deg sigma_y = 2.27 m) has unwound at 1 m/s, i.e. after ~2.27 s."""
+    from tvda_mj.tire import TAN_ALPHA_LIMIT
+
+    p = TireParams()
+    tires = TireSet(p, p, 0.3, 0.0, 1e-3)
+    for _ in range(3000):
+        tires.update([0.0] * 4, [1.0] * 4, [0.0] * 4, [4000.0] * 4, [1.0] * 4)
+    v_max = TAN_ALPHA_LIMIT * p.relaxation_length_y_m
+    assert tires.v[0] == pytest.approx(-v_max, rel=1e-12)
+    assert TAN_ALPHA_LIMIT == pytest.approx(math.tan(math.radians(80.0)), rel=1e-15)
+    assert -tires.fy_N[0] > 0.99 * 4000.0
+    unwind_steps = round(v_max / 1.0 / 1e-3)
+    for _ in range(unwind_steps - 50):
+        tires.update([0.0] * 4, [-1.0] * 4, [0.0] * 4, [4000.0] * 4, [1.0] * 4)
+    assert tires.fy_N[0] < 0.0
+    for _ in range(100):
+        tires.update([0.0] * 4, [-1.0] * 4, [0.0] * 4, [4000.0] * 4, [1.0] * 4)
+    assert tires.fy_N[0] > 0.0

@@ -135,6 +135,21 @@ def test_front_wheels_steer_to_ackermann_angles():
     assert run["fr_steer_angle_deg"][-1] == pytest.approx(math.degrees(right), rel=1e-3)
 
 
+@pytest.mark.parametrize("delta_deg", (-25.0, -5.0, 0.0, 3.0, 30.0))
+def test_ackermann_front_wheels_point_at_one_turning_centre(delta_deg):
+    """Eq. (18) geometry: each front wheel's normal meets the rear-axle line at the turning
+    centre L / tan(delta) from the car's centre line, i.e. L / tan(d_fl) + b/2 =
+    L / tan(d_fr) - b/2 = L / tan(delta); straight ahead both are 0."""
+    delta = math.radians(delta_deg)
+    left, right = vt.ackermann_angles_rad(delta, L, B)
+    if delta_deg == 0.0:
+        assert (left, right) == (0.0, 0.0)
+        return
+    centre = L / math.tan(delta)
+    assert L / math.tan(left) + B / 2 == pytest.approx(centre, rel=1e-12)
+    assert L / math.tan(right) - B / 2 == pytest.approx(centre, rel=1e-12)
+
+
 def test_slow_turn_rear_wheel_speeds_follow_eq18_and_tv_motor_eq10():
     """At 10 km/h on full lock-ish 10 deg, rear wheel speeds follow eq. (18) (1 %) and the
     TV motor turns at -(1+k) dN/2 (eq. 10, 1 %): the axle in the car obeys its kinematics."""
@@ -271,3 +286,27 @@ def test_a_torque_table_beyond_the_motor_peak_is_warned_about_and_clamped():
     assert "reaches 500 N m" in warning and "main_motor.peak_torque_Nm = 370" in warning
     run = drive(plant, 0.3)
     assert run["main_motor_torque_cmd_Nm"][-1] == pytest.approx(370.0, rel=1e-12)
+
+
+def test_coast_down_deceleration_is_rolling_resistance_plus_drag():
+    """No torque from 100 km/h: the car slows at (f m g + rho C_D A v^2 / 2) / m_eff, with
+    m_eff = 2 E_kin / v^2 of the rolling car (wheels, gears and rotors included), within
+    0.5 % (measured 0.07 %; the rest is tyre slip and suspension motion)."""
+    import mujoco
+
+    from tvda_mj.params import G_M_S2
+
+    scenario = vehicle_scenario(duration_s=1.0, initial_speed_kmh=100.0)
+    plant = VehiclePlant(scenario)
+    mujoco.mj_energyVel(plant.model, plant.data)
+    v0 = 100.0 / 3.6
+    m_eff = 2.0 * plant.data.energy[1] / v0 ** 2
+    run = drive(plant, 1.0)
+    t, v = run["time_s"], run["speed_kmh"] / 3.6
+    i, j = np.searchsorted(t, 0.2), np.searchsorted(t, 0.8)
+    decel = (v[i] - v[j]) / (t[j] - t[i])
+    p = scenario.params.vehicle
+    v_mid = 0.5 * (v[i] + v[j])
+    want = (p.rolling_resistance_coefficient * p.mass_kg * G_M_S2 + 0.5 * p.air_density_kg_m3
+            * p.drag_coefficient * p.frontal_area_m2 * v_mid ** 2) / m_eff
+    assert decel == pytest.approx(want, rel=5e-3)

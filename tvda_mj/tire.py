@@ -52,8 +52,10 @@ equations are integrated exactly over a step for the step's slip velocity
 A sliding tyre stores no more deflection than it can use: u and v are limited
 to the slips at which eq. (26) gives 99 % of lambda F_z (kappa' = +-1,
 alpha' = +-80 deg; beyond them the force changes by less than 1 %), so a wheel
-that spins or locks at standstill responds at once when its slip reverses
-instead of unwinding a deflection of metres.
+that spins or locks at standstill responds within sigma_x / slip speed (0.15 s
+at 1 m/s) when its slip reverses instead of unwinding a deflection of metres.
+Sideways the limit is still tan(80 deg) sigma_y = 2.3 m, unwound in ~2.3 s at
+1 m/s of sliding.
 
 Rolling resistance is a torque -f F_z R_w on the wheel, faded in over the
 first few cm/s of rolling speed so it vanishes at rest.
