@@ -26,6 +26,10 @@ RPM_PER_RAD_S = 30.0 / math.pi
 RAD_S_PER_RPM = 1.0 / RPM_PER_RAD_S
 """rad/s per rpm."""
 
+MU_MAX = 1.5
+"""Largest road adhesion lambda accepted (assumption: road tyres reach about 1.0-1.2 on
+dry asphalt; 1.5 leaves room for sticky tyres)."""
+
 DEG_PER_RAD = 180.0 / math.pi
 """degrees per radian."""
 
@@ -415,8 +419,8 @@ class RoadParams:
     """
 
     mu_left: float = param(1.0, "section 5.2 (left 0.2 on the mu-split); 1.0 dry asphalt",
-                           ge=0.0, le=1.5)
-    mu_right: float = param(1.0, "section 5.2 (right 1.0)", ge=0.0, le=1.5)
+                           ge=0.0, le=MU_MAX)
+    mu_right: float = param(1.0, "section 5.2 (right 1.0)", ge=0.0, le=MU_MAX)
     split: str = param("wheel_side", "section 5.2 assigns mu per wheel side; 'lane' puts a "
                        "split line on the road", choices=("wheel_side", "lane"))
     split_y_m: float = param(0.0, "lateral position of the mu-split line for split = 'lane' "

@@ -29,7 +29,7 @@ from . import theory
 from .axle import RPM_PER_RAD_S, AxleProbe, driveline_warnings
 from .energy import EnergyLedger
 from .model import AXLE_PREFIX, build_vehicle
-from .params import DEG_PER_RAD, KMH_PER_M_S, WHEELS
+from .params import DEG_PER_RAD, KMH_PER_M_S, MU_MAX, WHEELS
 from .engine import Engine
 from .motor import Motor, SpeedController, envelope_torque_Nm, torque_table_warnings
 from .scenario import Scenario, ScenarioError
@@ -66,11 +66,11 @@ efficiency), the *_mech_* ones the shaft work."""
 def tyre_mode_rad_s(params) -> float:
     """Angular frequency of the stiffest tyre mode: the transient-slip deflection spring
     (slip stiffness C B lambda F_z over the relaxation length) on a front wheel's spin
-    inertia, at mu 1.5 and the static front load."""
+    inertia, at the largest road mu accepted (params.MU_MAX) and the static front load."""
     v = params.vehicle
     fz, _ = static_axle_wheel_loads_N(v.mass_kg, v.cg_to_front_axle_m, v.cg_to_rear_axle_m)
     t = params.tire_front
-    stiffness = 1.5 * fz * t.c_x * t.b_x / t.relaxation_length_x_m * v.wheel_radius_m ** 2
+    stiffness = MU_MAX * fz * t.c_x * t.b_x / t.relaxation_length_x_m * v.wheel_radius_m ** 2
     return math.sqrt(stiffness / v.wheel_inertia_kg_m2)
 
 

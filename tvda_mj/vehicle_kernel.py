@@ -98,10 +98,11 @@ class Context(ctypes.Structure):
         ("dt", c_double), ("radius_m", c_double), ("rolling_resistance", c_double),
         ("rolling_fade_m_s", c_double), ("slip_speed_floor_m_s", c_double),
         *((n, _D4) for n in ("relax_x_m", "relax_y_m", "b_x", "c_x", "e_x", "b_y", "c_y", "e_y",
-                             "low_speed_m_s", "low_speed_damping", "u_max_m", "v_max_m")),
+                             "low_speed_m_s", "low_speed_damping_s_per_m", "u_max_m", "v_max_m")),
         ("split_y_m", c_double), ("mu_left", c_double), ("mu_right", c_double),
         ("wheelbase_m", c_double), ("track_m", c_double), ("drag_N_per_m2_s2", c_double),
-        ("k", c_double), ("tv_speed_kp", c_double), ("tv_speed_ki", c_double),
+        ("k", c_double), ("tv_speed_kp_Nm_s_per_rad", c_double),
+        ("tv_speed_ki_Nm_per_rad", c_double),
         ("rpm_per_rad_s", c_double), ("deg_per_rad", c_double), ("kmh_per_m_s", c_double),
         ("brake_max_Nm", _D4),
         ("main_motor", MotorConst), ("tv_motor", MotorConst), ("engine", EngineConst),
@@ -300,7 +301,7 @@ class VehicleKernel:
         per_wheel = {"relax_x_m": "relaxation_length_x_m", "relax_y_m": "relaxation_length_y_m",
                      "b_x": "b_x", "c_x": "c_x", "e_x": "e_x", "b_y": "b_y", "c_y": "c_y",
                      "e_y": "e_y", "low_speed_m_s": "low_speed_m_s",
-                     "low_speed_damping": "low_speed_damping_s_per_m"}
+                     "low_speed_damping_s_per_m": "low_speed_damping_s_per_m"}
         for field, attr in per_wheel.items():
             getattr(c, field)[:] = [getattr(tp, attr) for tp in t.params]
         c.u_max_m[:] = [KAPPA_LIMIT * tp.relaxation_length_x_m for tp in t.params]
@@ -311,8 +312,8 @@ class VehicleKernel:
         c.wheelbase_m, c.track_m = p.vehicle.wheelbase_m, p.vehicle.track_m
         c.drag_N_per_m2_s2 = plant._drag_N_per_m2_s2
         c.k = p.driveline.k
-        c.tv_speed_kp = plant.tv_speed.kp_Nm_s_per_rad
-        c.tv_speed_ki = plant.tv_speed.ki_Nm_per_rad
+        c.tv_speed_kp_Nm_s_per_rad = plant.tv_speed.kp_Nm_s_per_rad
+        c.tv_speed_ki_Nm_per_rad = plant.tv_speed.ki_Nm_per_rad
         c.rpm_per_rad_s = RPM_PER_RAD_S
         c.deg_per_rad, c.kmh_per_m_s = DEG_PER_RAD, KMH_PER_M_S
         c.brake_max_Nm[:] = plant._brake_max

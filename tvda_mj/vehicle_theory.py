@@ -80,13 +80,14 @@ def quasi_static_wheel_loads_N(mass_kg: float, cg_to_front_m: float, cg_to_rear_
 def understeer_gradient_s2_per_m(mass_kg: float, cg_to_front_m: float, cg_to_rear_m: float,
                                  front_axle_cornering_N_per_rad: float,
                                  rear_axle_cornering_N_per_rad: float) -> float:
-    """K of the linear bicycle model: K = (m / L) (L_r / C_f - L_f / C_r), in rad s^2/m^2 * m."""
+    """K of the linear bicycle model: K = (m / L) (L_r / C_f - L_f / C_r), in s^2/m (C in
+    N/rad: K V^2 is a length beside L in the yaw-rate formula)."""
     length = cg_to_front_m + cg_to_rear_m
     return mass_kg / length * (cg_to_rear_m / front_axle_cornering_N_per_rad
                                - cg_to_front_m / rear_axle_cornering_N_per_rad)
 
 
 def bicycle_yaw_rate_rad_s(speed_m_s: float, delta_rad: float, wheelbase_m: float,
-                           understeer_gradient: float) -> float:
+                           understeer_gradient_s2_per_m: float) -> float:
     """Steady-state yaw rate of the linear bicycle model: r = V delta / (L + K V^2)."""
-    return speed_m_s * delta_rad / (wheelbase_m + understeer_gradient * speed_m_s ** 2)
+    return speed_m_s * delta_rad / (wheelbase_m + understeer_gradient_s2_per_m * speed_m_s ** 2)

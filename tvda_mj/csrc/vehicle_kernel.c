@@ -119,11 +119,11 @@ static double engine_step(const TvdaEngineConst* p, TvdaMotorState* s, double co
 static double speed_loop(TvdaVehicle* c, double target_rad_s, double speed_rad_s,
                          double limit_Nm) {
   double error = target_rad_s - speed_rad_s;
-  double proportional = c->tv_speed_kp * error;
+  double proportional = c->tv_speed_kp_Nm_s_per_rad * error;
   double integral = c->tv_speed_integral_Nm;
   double trial = proportional + integral;
   if (!((trial >= limit_Nm && error > 0.0) || (trial <= -limit_Nm && error < 0.0)))
-    integral += c->tv_speed_ki * error * c->dt;
+    integral += c->tv_speed_ki_Nm_per_rad * error * c->dt;
   if (integral > limit_Nm) integral = limit_Nm;
   else if (integral < -limit_Nm) integral = -limit_Nm;
   c->tv_speed_integral_Nm = integral;
@@ -201,7 +201,7 @@ static void tire_update(TvdaVehicle* c, int i, double vx, double vy, double omeg
   c->v_m[i] = v;
   double damping = 0.0;
   if (speed < c->low_speed_m_s[i])
-    damping = c->low_speed_damping[i] * 0.5 * (1.0 + cos(PI * speed / c->low_speed_m_s[i]));
+    damping = c->low_speed_damping_s_per_m[i] * 0.5 * (1.0 + cos(PI * speed / c->low_speed_m_s[i]));
   double kappa = u / c->relax_x_m[i] - damping * v_sx;
   double tan_alpha = v / c->relax_y_m[i] - damping * v_sy;
   double load = lam * fz;
