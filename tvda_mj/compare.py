@@ -18,6 +18,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from .rerun_scene import KINDS, TIMELINE, entity_name
+from .telemetry import read_telemetry
 
 ROOT = "runs"
 
@@ -51,20 +52,7 @@ def read_run(run_dir: Path) -> tuple[list[str], np.ndarray]:
         raise ValueError(f"{run_dir}: not a run directory (no such directory)")
     if not csv.is_file():
         raise ValueError(f"{run_dir}: not a run directory (no telemetry.csv)")
-    with open(csv, encoding="utf-8") as f:
-        header = f.readline().strip().split(",")
-        if header[0] != "time_s" or len(header) < 2:
-            raise ValueError(f"{csv}: not a telemetry file (the header must start with time_s "
-                             "and name at least one channel)")
-        try:
-            table = np.loadtxt(f, delimiter=",", ndmin=2)
-        except ValueError as err:
-            raise ValueError(f"{csv}: unreadable telemetry ({err})".splitlines()[0]) from None
-    if table.size == 0:
-        table = np.zeros((0, len(header)))
-    if table.shape[1] != len(header):
-        raise ValueError(f"{csv}: rows have {table.shape[1]} values, the header names "
-                         f"{len(header)} columns")
+    header, table = read_telemetry(csv)
     return header[1:], table
 
 

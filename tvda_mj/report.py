@@ -23,7 +23,6 @@ report is written; pyplot is not used, so no global backend is touched.
 from __future__ import annotations
 
 import json
-import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence, Union
@@ -32,6 +31,7 @@ import numpy as np
 
 from . import theory
 from .params import DrivelineParams
+from .telemetry import read_telemetry
 
 __all__ = ["write_report", "FIGURES", "FigureSpec", "Run", "load_run"]
 
@@ -111,20 +111,13 @@ def load_run(run_dir: Path) -> Run:
 
     Raises:
         FileNotFoundError: telemetry.csv is missing.
-        ValueError: telemetry.csv has no header, no data rows, or ragged rows.
+        ValueError: telemetry.csv is not a telemetry file (tvda_mj.telemetry.read_telemetry)
+            or has no data rows.
     """
     path = run_dir / "telemetry.csv"
-    with open(path, encoding="utf-8") as f:
-        header = f.readline().strip().split(",")
-        if header == [""]:
-            raise ValueError(f"{path}: empty file (no header line)")
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)  # "input contained no data"
-            table = np.loadtxt(f, delimiter=",", ndmin=2)
+    header, table = read_telemetry(path)
     if table.shape[0] == 0:
         raise ValueError(f"{path}: no data rows")
-    if table.shape[1] != len(header):
-        raise ValueError(f"{path}: {len(header)} columns in the header, {table.shape[1]} in the rows")
     columns = {name: table[:, j] for j, name in enumerate(header)}
     return Run(run_dir.name, columns, _read_json(run_dir / "summary.json"),
                _read_json(run_dir / "params.json"))

@@ -14,6 +14,7 @@ from __future__ import annotations
 import io
 import queue
 import threading
+import warnings
 from pathlib import Path
 from typing import Sequence
 
@@ -84,6 +85,33 @@ class CsvSink:
             self._file.close()
         if self._error is not None:
             raise self._error
+
+
+def read_telemetry(path: Path) -> tuple[list[str], np.ndarray]:
+    """A telemetry.csv as CsvSink wrote it: the column names (time_s first) and the rows
+    (n, columns; n may be 0).
+
+    Raises:
+        ValueError: one line, for a header that does not start with time_s and name a
+            channel, unreadable rows, or rows whose width is not the header's.
+    """
+    with open(path, encoding="utf-8") as f:
+        header = f.readline().strip().split(",")
+        if header[0] != "time_s" or len(header) < 2:
+            raise ValueError(f"{path}: not a telemetry file (the header must start with time_s "
+                             "and name at least one channel)")
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UserWarning)  # "input contained no data"
+                table = np.loadtxt(f, delimiter=",", ndmin=2)
+        except ValueError as err:
+            raise ValueError(f"{path}: unreadable telemetry ({err})".splitlines()[0]) from None
+    if table.size == 0:
+        table = np.zeros((0, len(header)))
+    if table.shape[1] != len(header):
+        raise ValueError(f"{path}: rows have {table.shape[1]} values, the header names "
+                         f"{len(header)} columns")
+    return header, table
 
 
 class RerunSink:
