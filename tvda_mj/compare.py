@@ -17,24 +17,15 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from .rerun_scene import KINDS, TIMELINE, entity_name
+from .rerun_scene import KINDS, PANELS, TIMELINE, entity_name
 from .telemetry import read_telemetry
 
 ROOT = "runs"
 
-FAMILIES = {
-    "bench": ("tv_motor_speed_rpm", "main_motor_speed_rpm", "left_shaft_speed_rpm",
-              "right_shaft_speed_rpm", "left_shaft_torque_Nm", "right_shaft_torque_Nm",
-              "main_motor_torque_Nm", "tv_motor_torque_Nm"),
-    "steering": ("yaw_rate_deg_s", "speed_kmh", "y_m", "left_shaft_torque_Nm",
-                 "right_shaft_torque_Nm"),
-    "mu_split": ("rl_slip_ratio", "rr_slip_ratio", "speed_kmh", "yaw_deg",
-                 "left_shaft_torque_Nm", "right_shaft_torque_Nm"),
-    "esc": ("left_shaft_torque_Nm", "right_shaft_torque_Nm", "rl_brake_torque_Nm",
-            "rr_brake_torque_Nm", "speed_kmh", "yaw_rate_deg_s", "y_m"),
-}
-"""Default plots per layout kind (summary.json `layout`, tvda_mj.scenario.layout_kind), in
-order."""
+FAMILIES = {kind: tuple(dict.fromkeys(c for _, wanted in PANELS[kind] for c in wanted))
+            for kind in KINDS}
+"""Default plots per layout kind (summary.json `layout`, tvda_mj.scenario.layout_kind): the
+channels of the recording's own panels (tvda_mj.rerun_scene.PANELS), in order."""
 
 PALETTE = ((31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
            (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207))

@@ -473,6 +473,37 @@ class TireForceProbe:
 KINDS = ("bench", "steering", "mu_split", "esc")
 
 
+PANELS = {
+    "bench": (
+        ("speeds, rpm (Fig. 6)", ("tv_motor_speed_rpm", "main_motor_speed_rpm",
+                                  "left_shaft_speed_rpm", "right_shaft_speed_rpm")),
+        ("torques, N m (Fig. 8)", ("left_shaft_torque_Nm", "right_shaft_torque_Nm",
+                                   "main_motor_torque_Nm", "tv_motor_torque_Nm")),
+    ),
+    "steering": (
+        ("yaw rate, deg/s (Fig. 16b)", ("yaw_rate_deg_s",)),
+        ("half-shaft torques, N m", ("left_shaft_torque_Nm", "right_shaft_torque_Nm",
+                                     "tv_motor_torque_Nm")),
+        ("speed, km/h", ("speed_kmh",)),
+        ("position x, y (m) over time", ("x_m", "y_m")),
+    ),
+    "mu_split": (
+        ("slip ratio (Fig. 18a)", ("rl_slip_ratio", "rr_slip_ratio", "fl_slip_ratio",
+                                   "fr_slip_ratio")),
+        ("speed, km/h (Fig. 18b)", ("speed_kmh",)),
+        ("half-shaft torques, N m", ("left_shaft_torque_Nm", "right_shaft_torque_Nm")),
+    ),
+    "esc": (
+        ("wheel torques, N m (Fig. 19a)", ("left_shaft_torque_Nm", "right_shaft_torque_Nm",
+                                           *(f"{w}_brake_torque_Nm" for w in WHEELS))),
+        ("speed, km/h (Fig. 19b)", ("speed_kmh",)),
+        ("yaw rate, deg/s (Fig. 19d)", ("yaw_rate_deg_s",)),
+    ),
+}
+"""The paper-figure panels of each layout kind: (title, channels); blueprint() draws those
+the run has, tvda compare plots the same channels."""
+
+
 def _series(name: str, wanted: Sequence[str], channels: Sequence[str]) -> rrb.TimeSeriesView | None:
     present = [c for c in wanted if c in set(channels)]
     if not present:
@@ -508,42 +539,8 @@ def blueprint(kind: str, channels: Sequence[str]) -> rrb.Blueprint:
     if kind not in KINDS:
         raise ValueError(f"blueprint kind {kind!r}: must be one of {', '.join(KINDS)}")
     ch = list(channels)
-    wheels_torque = ["left_shaft_torque_Nm", "right_shaft_torque_Nm",
-                     *(f"{w}_brake_torque_Nm" for w in WHEELS),
-                     *(f"{w}_wheel_torque_Nm" for w in WHEELS)]
-    if kind == "bench":
-        panels = [
-            _series("speeds, rpm (Fig. 6)", ("tv_motor_speed_rpm", "main_motor_speed_rpm",
-                                             "left_shaft_speed_rpm", "right_shaft_speed_rpm"), ch),
-            _series("torques, N m (Fig. 8)", ("left_shaft_torque_Nm", "right_shaft_torque_Nm",
-                                              "main_motor_torque_Nm", "tv_motor_torque_Nm"), ch),
-        ]
-        left = [_scene_view(kind)]
-    elif kind == "steering":
-        panels = [
-            _series("yaw rate, deg/s (Fig. 16b)", ("yaw_rate_deg_s",), ch),
-            _series("half-shaft torques, N m", ("left_shaft_torque_Nm", "right_shaft_torque_Nm",
-                                                "tv_motor_torque_Nm"), ch),
-            _series("speed, km/h", ("speed_kmh",), ch),
-            _series("position x, y (m) over time", ("x_m", "y_m"), ch),
-        ]
-        left = [_scene_view(kind), _path_view()]
-    elif kind == "mu_split":
-        panels = [
-            _series("slip ratio (Fig. 18a)", ("rl_slip_ratio", "rr_slip_ratio",
-                                              "fl_slip_ratio", "fr_slip_ratio"), ch),
-            _series("speed, km/h (Fig. 18b)", ("speed_kmh",), ch),
-            _series("half-shaft torques, N m", ("left_shaft_torque_Nm", "right_shaft_torque_Nm"),
-                    ch),
-        ]
-        left = [_scene_view(kind), _path_view()]
-    else:  # esc
-        panels = [
-            _series("wheel torques, N m (Fig. 19a)", wheels_torque, ch),
-            _series("speed, km/h (Fig. 19b)", ("speed_kmh",), ch),
-            _series("yaw rate, deg/s (Fig. 19d)", ("yaw_rate_deg_s",), ch),
-        ]
-        left = [_scene_view(kind), _path_view()]
+    panels = [_series(title, wanted, ch) for title, wanted in PANELS[kind]]
+    left = [_scene_view(kind)] if kind == "bench" else [_scene_view(kind), _path_view()]
     panels = [p for p in panels if p is not None]
     scene = left[0] if len(left) == 1 else rrb.Vertical(*left, row_shares=[2, 1])
     if not panels:

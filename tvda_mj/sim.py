@@ -139,7 +139,8 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
             rerun_sink = RerunSink(run_dir / "recording.rrd" if options.rerun else None, columns,
                                    recording_name=scenario.name, spawn=options.spawn,
                                    connect_url=options.connect_url, model=plant.model,
-                                   kind=layout_kind(scenario), spin_slowdown=options.spin_slowdown)
+                                   kind=layout_kind(scenario), spin_slowdown=options.spin_slowdown,
+                                   tire_forces=scenario.model == "vehicle")
         except Exception as err:  # noqa: BLE001 - e.g. a bad --connect URL: nothing is written
             for sink in sinks:
                 sink.close()

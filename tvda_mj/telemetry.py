@@ -119,7 +119,9 @@ class RerunSink:
 
     def __init__(self, path: Path | None, columns: Sequence[str], *, recording_name: str,
                  spawn: bool = False, connect_url: str | None = None, chunk_rows: int = 1000,
-                 model=None, kind: str | None = None, spin_slowdown: float = 50.0):
+                 model=None, kind: str | None = None, spin_slowdown: float = 50.0,
+                 tire_forces: bool = False):
+        """tire_forces: also draw the car's tyre forces (a model with tvda_mj's wheels)."""
         import rerun as rr  # imported here: the CSV-only path needs no viewer stack
 
         self._rr = rr
@@ -144,8 +146,7 @@ class RerunSink:
             self.scene.log_geometry()
             if kind is not None:
                 self.rec.send_blueprint(blueprint(kind, self.columns[1:]))
-            if model.nsensor and any(model.sensor(i).name == "fl_load"
-                                     for i in range(model.nsensor)):
+            if tire_forces:
                 self._tires = TireForceProbe(model)
 
     def observe(self, t_s: float, data) -> None:
