@@ -23,7 +23,7 @@ from . import theory
 from .params import G_M_S2, KMH_PER_M_S, RAD_S_PER_RPM, Params, VehicleParams
 
 __all__ = [
-    "G_M_S2", "Requirement", "aero_constant", "grade_angle_rad",
+    "G_M_S2", "Requirement", "aero_constant", "grade_angle_rad", "road_load_force_N",
     "power_for_max_speed_kW", "power_for_max_grade_kW", "power_for_acceleration_kW",
     "main_motor_peak_torque_Nm", "main_motor_peak_speed_rpm",
     "tv_peak_torque_Nm", "tv_peak_speed_literal_rpm", "adhesion_limited_speed_kmh",
@@ -60,6 +60,16 @@ def grade_angle_rad(grade_percent: float) -> float:
     return math.atan(grade_percent / 100.0)
 
 
+def road_load_force_N(vehicle: VehicleParams, grade_percent: float, speed_kmh: float) -> float:
+    """The steady road load of eq. (12)-(15): m g f cos a + m g sin a + C_D A V^2 / 21.15, N,
+    at speed V (km/h) up a grade (percent; 0 is the level road of eq. 12)."""
+    m, f = vehicle.mass_kg, vehicle.rolling_resistance_coefficient
+    cda = vehicle.drag_coefficient * vehicle.frontal_area_m2
+    a = grade_angle_rad(grade_percent)
+    return (m * G_M_S2 * f * math.cos(a) + m * G_M_S2 * math.sin(a)
+            + cda * speed_kmh ** 2 / aero_constant(vehicle))
+
+
 def power_for_max_speed_kW(vehicle: VehicleParams, max_speed_kmh: float) -> float:
     """Eq. (12): P = m g f V_max / 3600 + C_D A V_max^3 / 76140, level road.
 
@@ -70,10 +80,7 @@ def power_for_max_speed_kW(vehicle: VehicleParams, max_speed_kmh: float) -> floa
     Returns:
         The road-load power at V_max in kW.
     """
-    m, f = vehicle.mass_kg, vehicle.rolling_resistance_coefficient
-    cda = vehicle.drag_coefficient * vehicle.frontal_area_m2
-    v = max_speed_kmh
-    return m * G_M_S2 * f * v / 3600.0 + cda * v ** 3 / (aero_constant(vehicle) * 3600.0)
+    return road_load_force_N(vehicle, 0.0, max_speed_kmh) * max_speed_kmh / 3600.0
 
 
 def power_for_max_grade_kW(vehicle: VehicleParams, grade_percent: float,
@@ -88,13 +95,7 @@ def power_for_max_grade_kW(vehicle: VehicleParams, grade_percent: float,
     Returns:
         The power to climb the grade steadily at V_i in kW.
     """
-    m, f = vehicle.mass_kg, vehicle.rolling_resistance_coefficient
-    cda = vehicle.drag_coefficient * vehicle.frontal_area_m2
-    a = grade_angle_rad(grade_percent)
-    v = grade_speed_kmh
-    return (m * G_M_S2 * f * math.cos(a) * v / 3600.0
-            + m * G_M_S2 * math.sin(a) * v / 3600.0
-            + cda * v ** 3 / (aero_constant(vehicle) * 3600.0))
+    return road_load_force_N(vehicle, grade_percent, grade_speed_kmh) * grade_speed_kmh / 3600.0
 
 
 def power_for_acceleration_kW(vehicle: VehicleParams, accel_time_s: float,
@@ -150,12 +151,8 @@ def main_motor_peak_torque_Nm(vehicle: VehicleParams, i0: float, grade_percent: 
     Returns:
         The main motor torque to hold the grade at V_i, in N m.
     """
-    m, f = vehicle.mass_kg, vehicle.rolling_resistance_coefficient
-    cda = vehicle.drag_coefficient * vehicle.frontal_area_m2
-    a = grade_angle_rad(grade_percent)
-    force_N = (m * G_M_S2 * math.sin(a) + m * G_M_S2 * f * math.cos(a)
-               + cda * grade_speed_kmh ** 2 / aero_constant(vehicle))
-    return vehicle.wheel_radius_m / i0 * force_N
+    return vehicle.wheel_radius_m / i0 * road_load_force_N(vehicle, grade_percent,
+                                                            grade_speed_kmh)
 
 
 def main_motor_peak_speed_rpm(max_speed_kmh: float, i0: float, wheel_radius_m: float) -> float:
