@@ -102,3 +102,11 @@ def test_sizing_prints_the_eq17_discrepancy():
     proc = tvda("sizing", cwd=REPO)
     assert proc.returncode == 0
     assert "666.0 N m" in proc.stdout and "540.0 N m" in proc.stdout
+
+
+def test_output_cut_short_by_the_reader_is_no_error():
+    """`tvda sizing | true` (a reader that is gone before the output comes): no traceback,
+    exit code 0."""
+    proc = subprocess.run(["bash", "-c", f"set -o pipefail; {sys.executable} -m tvda_mj sizing "
+                           "| true"], capture_output=True, text=True)
+    assert (proc.returncode, proc.stderr) == (0, "")

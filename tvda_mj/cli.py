@@ -8,6 +8,7 @@ Outputs of a stopped run are kept; summary.json says which it was.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -219,6 +220,9 @@ def main(argv: list[str] | None = None) -> int:
     except (ScenarioError, ParameterError) as err:
         print(f"tvda: error: {err}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # e.g. `tvda sizing | head`: the reader has what it wanted
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no error at exit
+        return 0
 
 
 if __name__ == "__main__":
