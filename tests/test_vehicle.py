@@ -275,6 +275,29 @@ def test_results_converge_with_the_timestep():
     coarse, fine = final(1e-3), final(5e-4)
     assert coarse[0] == pytest.approx(fine[0], rel=1e-3)
     assert coarse[1] == pytest.approx(fine[1], rel=1e-3)
+    # vehicle.ACCURATE_TIMESTEP_S: the largest step still within 0.05 % of the 1 ms results
+    from tvda_mj.vehicle import ACCURATE_TIMESTEP_S
+
+    loose = final(ACCURATE_TIMESTEP_S)
+    assert loose[0] == pytest.approx(coarse[0], rel=5e-4)
+    assert loose[1] == pytest.approx(coarse[1], rel=5e-4)
+
+
+def test_a_timestep_the_suspension_springs_cannot_take_is_refused():
+    """An explicit spring k on the unsprung mass m_u needs dt < 2 / sqrt(k / m_u) (halved for
+    margin): a 0.01 s step with a 500 kN/m front spring is a one-line error naming both."""
+    from tvda_mj.scenario import ScenarioError
+
+    scenario = vehicle_scenario(duration_s=0.1, timestep_s=0.01,
+                                params={"suspension": {"front_spring_N_per_m": 5e5}})
+    s = scenario.params.suspension
+    k = s.front_spring_N_per_m + 2.0 * s.front_anti_roll_bar_N_per_m  # both act on the wheel
+    limit = 1.0 / math.sqrt(k / scenario.params.vehicle.unsprung_mass_per_corner_kg)
+    with pytest.raises(ScenarioError, match=rf"scenario.timestep_s = 0.01: must be <= "
+                                            rf"{limit:.3g} s .*front_spring_N_per_m = 500000"
+                       ) as err:
+        VehiclePlant(scenario)
+    assert "\n" not in str(err.value)
 
 
 def test_a_torque_table_beyond_the_motor_peak_is_warned_about_and_clamped():

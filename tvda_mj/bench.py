@@ -53,9 +53,9 @@ WARMUP_STEPS = 300
 
 def _step_times_us(scenario: Scenario, steps: int, repeats: int) -> tuple[float, float]:
     """Median (over repeats) mean time per full step and per bare mj_step, in us."""
-    from .sim import PLANTS
+    from .sim import make_plant
 
-    plant = PLANTS[scenario.model](scenario)
+    plant = make_plant(scenario)
     model, data = plant.model, plant.data
     every = scenario.log_every_steps
     row = np.zeros(len(plant.channels))

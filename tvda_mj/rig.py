@@ -42,7 +42,11 @@ class RigPlant:
     kernel = "python"  # the bench steps in Python (a plain mj_step with inputs)
     kernel_note = ""
 
-    def __init__(self, scenario: Scenario):
+    def __init__(self, scenario: Scenario, kernel: str = "auto"):
+        """Build the bench for a scenario; `kernel` is accepted like the car's, and the bench
+        always steps in Python (its per-step work is writing four controls)."""
+        if kernel == "c":  # asked for explicitly: say that it is not there
+            self.kernel_note = "--kernel c: the bench rig has no compiled step; it steps in Python"
         self.scenario = scenario
         self.params = scenario.params
         self.model = build_rig(scenario.params, scenario.timestep_s)

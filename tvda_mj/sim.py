@@ -109,9 +109,7 @@ def make_plant(scenario: Scenario, kernel: str = "auto"):
             kernel "c" where the compiled step cannot be built.
     """
     try:
-        if scenario.model == "vehicle":
-            return VehiclePlant(scenario, kernel=kernel)
-        return PLANTS[scenario.model](scenario)
+        return PLANTS[scenario.model](scenario, kernel=kernel)
     except ParameterError as err:
         raise ScenarioError(f"{scenario.source}: params.{err}") from None
     except KernelUnavailable as err:
