@@ -15,7 +15,7 @@ import pytest
 from pathlib import Path
 
 from tvda_mj import vehicle_theory as vt
-from tvda_mj.params import Params
+from tvda_mj.params import WHEELS, Params
 from tvda_mj.vehicle import VehiclePlant
 
 from conftest import drive, vehicle_scenario
@@ -24,7 +24,6 @@ P = Params()
 M, G = P.vehicle.mass_kg, vt.G_M_S2
 LF, LR = P.vehicle.cg_to_front_axle_m, P.vehicle.cg_to_rear_axle_m
 L, B, H = P.vehicle.wheelbase_m, P.vehicle.track_m, P.vehicle.cg_height_m
-WHEELS = ("fl", "fr", "rl", "rr")
 REPO = Path(__file__).resolve().parent.parent
 
 
