@@ -518,7 +518,6 @@ def build_params(overrides: dict[str, dict[str, Any]]) -> Params:
         if key not in groups:
             raise ParameterError(key, overrides[key],
                                  "unknown parameter group; known: " + ", ".join(groups))
-    # Motor groups report under their own name.
     return Params(**groups)
 
 

@@ -258,7 +258,8 @@ def _offsets(struct, base: int = 0) -> dict[str, tuple[int, int]]:
 
 
 _OFFSETS = _offsets(Context)
-_N_DOUBLES = Context.adr_cg_pos.offset // 8
+_N_DOUBLES = max(start + n for start, n in _OFFSETS.values())
+"""The doubles come first in Context: `VehicleKernel.doubles` views them as one array."""
 
 _MOTOR_STATE = {"_torque_state_Nm": "state_Nm", "_torque_rate_Nm_per_s": "rate_Nm_per_s",
                 "command_Nm": "command_Nm", "torque_Nm": "torque_Nm",
