@@ -15,6 +15,7 @@ from pathlib import Path
 from .params import ParameterError
 from .scenario import SCENARIO_DIR, ScenarioError, find_scenarios, load_scenario
 from .stepping import KERNEL_HELP, KERNELS
+from .telemetry import SPIN_SLOWDOWN
 
 
 
@@ -38,9 +39,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="also stream to a running Rerun viewer, e.g. "
                    "rerun+http://127.0.0.1:9876/proxy")
     r.add_argument("--no-rrd", action="store_true", help="do not write recording.rrd")
-    r.add_argument("--spin-slowdown", type=float, default=50.0, metavar="N",
-                   help="3D view: draw spinning gears and wheels N times slower (default 50; "
-                   "1 = true angles)")
+    r.add_argument("--spin-slowdown", type=float, default=SPIN_SLOWDOWN, metavar="N",
+                   help="3D view: draw spinning gears and wheels N times slower (default "
+                   f"{SPIN_SLOWDOWN:g}; 1 = true angles)")
     r.add_argument("--progress", action=argparse.BooleanOptionalAction, default=None,
                    help="show progress (default: when stderr is a terminal)")
     r.add_argument("--kernel", choices=KERNELS, default="auto", help=KERNEL_HELP)

@@ -33,7 +33,7 @@ from .rig import RigPlant
 from .vehicle import VehiclePlant
 from .vehicle_kernel import KernelUnavailable
 from .scenario import Scenario, ScenarioError, layout_kind
-from .telemetry import CsvSink, RerunSink
+from .telemetry import SPIN_SLOWDOWN, CsvSink, RerunSink
 
 PLANTS = {"rig": RigPlant, "vehicle": VehiclePlant}
 """scenario.model -> plant class."""
@@ -53,7 +53,7 @@ class RunOptions:
     spawn: bool = False
     connect_url: str | None = None
     progress: bool | None = None  # None: when stderr is a terminal
-    spin_slowdown: float = 50.0   # 3D view: spinning members drawn this many times slower
+    spin_slowdown: float = SPIN_SLOWDOWN  # 3D view: spinning members drawn this many times slower
     kernel: str = "auto"          # the car's step: "c" compiled, "python" reference, "auto"
 
 

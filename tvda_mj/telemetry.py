@@ -21,6 +21,8 @@ from typing import Sequence
 import numpy as np
 
 TIMELINE = "sim_time"
+SPIN_SLOWDOWN = 50.0
+"""Default of --spin-slowdown: the 3D view draws spinning members this many times slower."""
 ENTITY_ROOT = "telemetry"
 
 
@@ -119,7 +121,7 @@ class RerunSink:
 
     def __init__(self, path: Path | None, columns: Sequence[str], *, recording_name: str,
                  spawn: bool = False, connect_url: str | None = None, chunk_rows: int = 1000,
-                 model=None, kind: str | None = None, spin_slowdown: float = 50.0,
+                 model=None, kind: str | None = None, spin_slowdown: float = SPIN_SLOWDOWN,
                  tire_forces: bool = False):
         """tire_forces: also draw the car's tyre forces (a model with tvda_mj's wheels)."""
         import rerun as rr  # imported here: the CSV-only path needs no viewer stack
