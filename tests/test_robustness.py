@@ -215,3 +215,28 @@ def test_a_failed_telemetry_write_ends_the_run_as_an_error_with_a_summary(tmp_pa
     summary = json.loads((result.run_dir / "summary.json").read_text())
     assert "telemetry.csv" in summary["message"] and "No space left" in summary["message"]
     assert (result.run_dir / "telemetry.csv").read_text().count("\n") == 1  # the header only
+
+
+def test_an_error_inside_a_chunk_is_reported_at_its_own_step(tmp_path, monkeypatch):
+    """A step that raises in the middle of the run loop's chunk: status 'error', and the time
+    in the message is that step's (t = 0.023 s), not the chunk's start."""
+    scenario = load_scenario(REPO / "scenarios/torque_split.toml")
+    real_make = sim.make_plant
+
+    def failing(sc, kernel="auto"):
+        plant = real_make(sc, kernel)
+        advance = plant.advance
+
+        def advance_or_fail(t):
+            if abs(t - 0.023) < 1e-9:
+                raise FloatingPointError("a step that fails")
+            advance(t)
+        plant.advance = advance_or_fail
+        return plant
+
+    monkeypatch.setattr(sim, "make_plant", failing)
+    result = sim.run(scenario, sim.RunOptions(out_dir=tmp_path, rerun=False, progress=False))
+    assert scenario.log_every_steps not in (1, 23) and 23 % scenario.log_every_steps
+    assert result.status == "error"
+    assert result.summary["message"].startswith("error at t = 0.023 s: FloatingPointError")
+    assert result.summary["sim_time_s"] == pytest.approx(0.023)

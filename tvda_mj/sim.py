@@ -210,6 +210,7 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
     except KeyboardInterrupt:  # SIGINT while a handler of the caller's own was in place
         status, message = "interrupted", f"interrupted at t = {step * dt:.6g} s"
     except Exception as err:  # noqa: BLE001 - keep what was logged, say what happened
+        step += getattr(err, "steps_done", 0)  # the step that failed, inside its chunk
         status = "error"
         message = f"error at t = {step * dt:.6g} s: {type(err).__name__}: {err}"
         error_trace = traceback.format_exc()

@@ -19,11 +19,18 @@ def advance_steps_python(advance: Callable[[float], None], data: mujoco.MjData, 
                          first_step: int, n: int) -> int:
     """Run advance(t) for steps first_step .. first_step + n - 1, with data.time = t = step dt
     (exact multiples, no drift from repeated addition). Stops after a step in which MuJoCo
-    raised a warning (its NaN/Inf/instability checks); returns the steps done."""
+    raised a warning (its NaN/Inf/instability checks); returns the steps done.
+
+    An exception from a step leaves with `steps_done`, the steps of the chunk done before
+    it (the compiled step's errors carry it too), so the run loop reports its time."""
     warnings = data.warning.number  # a live view
     for j in range(n):
         data.time = (first_step + j) * dt
-        advance(data.time)
+        try:
+            advance(data.time)
+        except Exception as err:
+            err.steps_done = j
+            raise
         if warnings.any():
             return j + 1
     return n

@@ -430,11 +430,14 @@ class VehicleKernel:
         Returns the steps done (fewer when MuJoCo warned).
 
         Raises:
-            RuntimeError: MuJoCo raised an error (its message).
+            RuntimeError: MuJoCo raised an error (its message), with `steps_done` (the steps
+                of the chunk done before it, as tvda_mj.stepping documents).
         """
         done = self._fn(self._m, self._d, self._ref, first_step, n, 0)
         if done < 0:
-            raise RuntimeError(f"MuJoCo error: {self.ctx.error.decode(errors='replace')}")
+            err = RuntimeError(f"MuJoCo error: {self.ctx.error.decode(errors='replace')}")
+            err.steps_done = -1 - done
+            raise err
         return done
 
     def read(self, out: np.ndarray) -> float:

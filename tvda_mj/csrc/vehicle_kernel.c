@@ -403,8 +403,8 @@ int tvda_vehicle_read(const mjModel* m, const mjData* d, TvdaVehicle* c, double*
 /* Advance n steps (finish = 0) or do the final instant's step-begin and mj_forward
    (finish = 1, n ignored). With first_step >= 0 step j starts at time
    (first_step + j) dt, else at d->time. Returns the steps done: fewer than n when
-   MuJoCo raised a warning (the run loop's divergence check) and -1 when MuJoCo
-   raised an error (its text in c->error). Not reentrant (one MuJoCo error handler
+   MuJoCo raised a warning (the run loop's divergence check) and -1 - (steps done
+   before it) when MuJoCo raised an error (its text in c->error). Not reentrant (one MuJoCo error handler
    per process), like MuJoCo's own callbacks. */
 int tvda_vehicle_steps(mjModel* m, mjData* d, TvdaVehicle* c, long long first_step, int n,
                        int finish) {
@@ -414,7 +414,7 @@ int tvda_vehicle_steps(mjModel* m, mjData* d, TvdaVehicle* c, long long first_st
   if (setjmp(error_jump)) {
     mju_user_error = previous;
     memcpy(c->error, error_text, sizeof(c->error));
-    return -1;
+    return -1 - done;
   }
   if (finish) {
     begin_step(c, m, d, d->time);
