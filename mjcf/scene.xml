@@ -7,14 +7,15 @@
 -->
 <mujoco model="tvda_scene">
   <!-- The car (model file), included as menagerie scenes include their robot: its names
-       stay unprefixed, and its compiler, option and defaults are the model's. -->
+       stay unprefixed, and its compiler, option and defaults are the model's (the include
+       puts vehicle.xml's elements here, so they are not repeated). -->
   <include file="vehicle.xml"/>
 
-  <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.001" integrator="implicitfast" solver="Newton" iterations="100" tolerance="1e-10">
-    <!-- the car is one constraint island: finding islands each step costs time and
-         buys nothing. The energies of tvda_mj/physics/energy.py are computed when needed
-         (mj_energyPos/Vel at the start and the end), not every step. -->
+  <!-- Adds one flag to the model's option (the other attributes stay vehicle.xml's): the car
+       is one constraint island, so finding islands each step costs time and buys nothing.
+       The energies of tvda_mj/physics/energy.py are computed when needed (mj_energyPos/Vel
+       at the start and the end), not every step. -->
+  <option>
     <flag island="disable"/>
   </option>
 

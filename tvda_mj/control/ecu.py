@@ -47,7 +47,42 @@ CONTROL_CHANNELS = ("yaw_rate_reference_deg_s", "yaw_moment_request_Nm",
                     "tv_motor_torque_setpoint_Nm",
                     *(f"{w}_brake_setpoint_Nm" for w in WHEELS), "sideslip_estimate_deg",
                     "vehicle_speed_estimate_kmh", "target_speed_kmh", "path_lateral_error_m")
-"""Channels the closed loop adds after the plant's (0 where a controller is absent)."""
+"""Channels the closed loop adds after the plant's, held between the controllers' calls (0 where
+a controller is absent). Axes and signs as the car's channels (tvda_mj.plants.vehicle.CHANNELS:
+ISO 8855, x forward, y left, z up; yaw positive counter-clockwise seen from above, a left turn):
+
+    ===========================  =====  ===========================================================
+    channel                      unit   meaning and sign
+    ===========================  =====  ===========================================================
+    yaw_rate_reference_deg_s     deg/s  the yaw controller's reference r_ref (tvda_mj.control.
+                                        reference), + a left turn; 0 without a yaw controller
+                                        (params.control.yaw_controller none)
+    yaw_moment_request_Nm        N m    its yaw-moment demand M_z* = M_ff + kp e + I before the
+                                        actuator's limits, + turns the car left
+    tv_motor_torque_setpoint_Nm  N m    the T_tv handed to the plant: the yaw and traction
+                                        controllers' sum within the TV motor's envelope at its
+                                        sensed speed; the paper's sign (T_left - T_right =
+                                        (1+k) T_tv, so < 0 moves torque to the right wheel);
+                                        0 when none commands T_tv (clutch_tvd and twin_motor
+                                        get a wheel-torque difference instead, not logged here)
+    <w>_brake_setpoint_Nm        N m    per wheel (fl, fr, rl, rr), >= 0: the driver's and the
+                                        controllers' brake torques summed; the plant adds them
+                                        to the scenario's own and clamps each to its brake's
+                                        maximum (what acts: <w>_brake_torque_Nm)
+    sideslip_estimate_deg        deg    the yaw controller's estimate of the sideslip at the CG
+                                        (leaky integral of a_y / V - r, tvda_mj.control.yaw),
+                                        sign as sideslip_angle_deg (+ the CG moves to the left
+                                        of the heading); 0 without a yaw controller
+    vehicle_speed_estimate_kmh   km/h   the ECU's speed: the mean of the (noisy) undriven front
+                                        wheel speeds times the wheel radius, >= 0 driving
+                                        forward; logged with or without controllers
+    target_speed_kmh             km/h   the driver's target (inputs.target_speed_kmh) at the
+                                        call; 0 without a driver or target, and while coasting
+                                        (from driver.coast_from_s)
+    path_lateral_error_m         m      the CG's distance from the driver's path, + left of it;
+                                        0 without a path follower
+    ===========================  =====  ===========================================================
+"""
 
 
 def driver_for(scenario: Scenario, period_s: float) -> Driver | None:

@@ -109,6 +109,14 @@ TWIN_PREFIX = "axle_right/"
 """Name prefix of the second copy of axle.xml's reducer that drives the right wheel
 (kind 'twin_motor'); the left wheel's motor and reducer keep AXLE_PREFIX."""
 
+
+def drive_unit_prefixes(kind: str, prefix: str = AXLE_PREFIX) -> tuple[str, ...]:
+    """Name prefixes of a driveline kind's drive units (motor and reducer): the axle's
+    (prefix), and for kind 'twin_motor' the right wheel's second reducer (TWIN_PREFIX) after
+    it. Every element of the drive (its joints, actuators, sensors) starts with one."""
+    return (prefix, TWIN_PREFIX) if kind == "twin_motor" else (prefix,)
+
+
 TV_UNIT_BODIES = ("sun", "ring")
 """The TV unit's members: deleting them deletes the TV motor, the TV gear unit, the Willis
 tendon and their sensors (everything that refers to them)."""
@@ -152,9 +160,8 @@ def mesh_losses(d: DrivelineParams, prefix: str = AXLE_PREFIX) -> tuple[MeshLoss
     eta = d.mesh_efficiency
     if eta >= 1.0:
         return ()
-    units = [prefix] + ([TWIN_PREFIX] if d.kind == "twin_motor" else [])
     out = []
-    for unit in units:
+    for unit in drive_unit_prefixes(d.kind, prefix):
         out += [MeshLoss(unit + "reducer_stage1", unit + "second_axle", unit + "second_axle",
                          False, eta),
                 MeshLoss(unit + "reducer_stage2", unit + "housing", unit + "housing", False, eta)]
@@ -206,7 +213,7 @@ def _attach_twin_reducer(spec: mujoco.MjSpec, d: DrivelineParams, prefix: str) -
                         prefix + "reducer_stage1")
     _add_joint_coupling(spec, prefix + "right_output", prefix + "right_shaft",
                         TWIN_PREFIX + "housing", prefix + "reducer_stage1")
-    for unit in (prefix, TWIN_PREFIX):
+    for unit in drive_unit_prefixes(d.kind, prefix):  # both motors
         _spin_inertia(spec.body(unit + "main_motor_rotor"), d.twin_motor_rotor_inertia_kg_m2)
         spec.actuator(unit + "main_motor").ctrlrange = [-d.twin_motor_peak_torque_Nm,
                                                         d.twin_motor_peak_torque_Nm]
@@ -252,7 +259,7 @@ def apply_driveline_kind(spec: mujoco.MjSpec, d: DrivelineParams,
         _add_fixed_tendon(spec, prefix + PLANETARY_MESH, {prefix + "sun": 1.0,
                                                           prefix + "left_shaft": -1.0})
     if d.bearing_drag_Nm_s_per_rad > 0.0:
-        units = (prefix, TWIN_PREFIX) if kind == "twin_motor" else (prefix,)
+        units = drive_unit_prefixes(kind, prefix)
         for joint in spec.joints:
             if joint.name.startswith(units):
                 joint.damping[0] = d.bearing_drag_Nm_s_per_rad

@@ -31,7 +31,8 @@ Discretisation
         Gamma = (1 - e (c + s), 2 a e s)   (the unit step response and its
                                             slope at t = h).
 
-    Phi and Gamma are computed once in `Motor.__init__`; `Motor.step` is a
+    Phi and Gamma are computed once in `Motor.__init__`, with the envelope's
+    constants (`MotorConst`, the peak speed in rad/s); `Motor.step` is a
     handful of float multiplications. `Motor.step` returns the response at
     the end of the step, y(t_k + h), as the torque to apply during the step,
     so after n steps the torque equals y(n h) of the continuous model exactly
@@ -90,12 +91,19 @@ def envelope_torque_Nm(params: MotorParams, speed_rad_s: float) -> float:
         peak torque up to the base speed peak_power / peak_torque, peak power
         / |speed| above it, 0 beyond the peak speed.
     """
+    return _envelope_Nm(params.peak_torque_Nm, params.peak_power_W,
+                        params.peak_speed_rpm * RAD_S_PER_RPM, speed_rad_s)
+
+
+def _envelope_Nm(peak_torque_Nm: float, peak_power_W: float, peak_speed_rad_s: float,
+                 speed_rad_s: float) -> float:
+    """envelope_torque_Nm from the envelope's constants (the C twin's `envelope`)."""
     speed = abs(speed_rad_s)
-    if speed > params.peak_speed_rpm * RAD_S_PER_RPM:
+    if speed > peak_speed_rad_s:
         return 0.0
-    if speed * params.peak_torque_Nm <= params.peak_power_W:
-        return params.peak_torque_Nm
-    return params.peak_power_W / speed
+    if speed * peak_torque_Nm <= peak_power_W:
+        return peak_torque_Nm
+    return peak_power_W / speed
 
 
 def torque_table_warnings(inputs: dict, motors: dict[str, tuple[str, MotorParams]],
@@ -190,6 +198,12 @@ class Motor:
                                doc="Energy drawn from the source (the battery): the electrical "
                                    "energy (J).")
 
+    def envelope_torque_Nm(self, speed_rad_s: float) -> float:
+        """Table 2's torque limit at speed_rad_s (N m): `envelope_torque_Nm(params, speed)`,
+        from the constants `const` computed once at construction."""
+        k = self.const
+        return _envelope_Nm(k.peak_torque_Nm, k.peak_power_W, k.peak_speed_rad_s, speed_rad_s)
+
     def step(self, command_Nm: float, speed_rad_s: float) -> float:
         """Advance one timestep and return the torque to apply during it.
 
@@ -202,7 +216,7 @@ class Motor:
             step, clamped to +-envelope(speed).
         """
         k, st = self.const, self.state
-        limit = envelope_torque_Nm(self.params, speed_rad_s)
+        limit = _envelope_Nm(k.peak_torque_Nm, k.peak_power_W, k.peak_speed_rad_s, speed_rad_s)
         u = command_Nm
         if u > limit:
             u = limit

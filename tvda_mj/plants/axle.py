@@ -16,6 +16,7 @@ import numpy as np
 
 from tvda_mj.paper import theory
 from tvda_mj.config.params import RPM_PER_RAD_S, DrivelineParams
+from tvda_mj.model.build import AXLE_PREFIX
 
 
 SPEED_SENSORS = ("main_motor_speed", "second_axle_speed", "housing_speed", "ring_speed",
@@ -31,7 +32,7 @@ COUPLINGS = ("left_shaft_coupling", "right_shaft_coupling")
 class AxleProbe:
     """Named measurements of the axle in one model/data pair."""
 
-    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, prefix: str = "axle/"):
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, prefix: str = AXLE_PREFIX):
         self.data = data
         self.has_tv_unit = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR,
                                              prefix + "tv_motor") >= 0

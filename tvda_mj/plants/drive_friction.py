@@ -9,8 +9,9 @@ tvda_mj/plants/csrc/vehicle_kernel.c mirrors these functions operation for opera
 The functions work on a `rows` record with the VehicleState's field names (`FrictionRows`
 for the bench, the car's VehicleState itself), holding plain ints and floats:
 
-* `bind_friction_rows(rows, model, driveline)`: the elements' ids, Jacobian pairs and the
-  laws' constants;
+* `bind_friction_rows(rows, model, driveline)`: the elements' ids, Jacobian pairs, the
+  laws' constants and the flag `rows.drive_records` (`drive_records`, decided once: the
+  functions below and the plants skip the per-step work without such elements);
 * `record_couplings(rows, data)` after mj_step: the torque each lossy stage's coupling
   applied to its member (efc_force of the coupling's equality row x the row's Jacobian on
   the member) and the torque the final drive applied to the differential housing (the
@@ -19,7 +20,7 @@ for the bench, the car's VehicleState itself), holding plain ints and floats:
   friction bound from those torques and the members' speeds now (so the bounds lag one
   step), the clutches' bounds (`clutch_bounds_Nm`) and clutch_tvd's overdrive-stage losses
   on the housing;
-* `drive_friction_powers(rows, data, v, kind)`: the friction rows' dissipated power split
+* `drive_friction_powers(rows, data, v)`: the friction rows' dissipated power split
   into gear and clutch losses, and the torque each clutch carried.
 """
 
@@ -86,6 +87,7 @@ class FrictionRows:
         self.lsd_preload_Nm = self.lsd_locking_coefficient = self.torsen_bias_ratio = 0.0
         self.mesh_efficiency = 1.0
         self.n_loss = self.n_clutch = 0
+        self.drive_records = 0
         self.loss_eq = [0] * MAX_MESH_LOSSES
         self.loss_coef = [0.0] * MAX_MESH_LOSSES
         self.loss_efficiency = [0.0] * MAX_MESH_LOSSES
@@ -142,11 +144,12 @@ def bind_friction_rows(rows, model: mujoco.MjModel, driveline: DrivelineParams,
     rows.housing_eq = m.equality(prefix + "reducer_stage2").id
     rows.housing_coef = coupling_coefficient(m, rows.housing_eq, m.joint(prefix + "housing").id)
     rows.housing_dof = int(m.jnt_dofadr[m.joint(prefix + "housing").id])
+    rows.drive_records = int(drive_records(rows, dl.kind))
 
 
 def drive_records(rows, kind: str) -> bool:
     """Whether the driveline has friction elements to record and bound (mesh losses or a
-    clutch kind)."""
+    clutch kind); bind_friction_rows keeps it as rows.drive_records."""
     return rows.n_loss > 0 or kind in DRIVE_FRICTION_KINDS
 
 
@@ -220,14 +223,14 @@ def set_drive_bounds(rows, model: mujoco.MjModel, qvel: list[float], kind: str) 
         m.tendon_frictionloss[rows.clutch_tendon[k]] = rows.clutch_bound_Nm[k]
 
 
-def drive_friction_powers(rows, data: mujoco.MjData, v: list[float],
-                          kind: str) -> tuple[float, float]:
+def drive_friction_powers(rows, data: mujoco.MjData, v: list[float]) -> tuple[float, float]:
     """(mesh, clutch) power the drive's friction rows dissipated in the step at velocity v
     (each row's force times its slip speed), and each clutch's carried torque into
-    rows.clutch_torque_Nm (0 for an open clutch, which has no row)."""
+    rows.clutch_torque_Nm (0 for an open clutch, which has no row); (0, 0) without such
+    elements (rows.drive_records 0)."""
     d = data
     p_mesh = p_clutch = 0.0
-    if not drive_records(rows, kind):
+    if not rows.drive_records:
         return p_mesh, p_clutch
     for k in range(rows.n_clutch):
         rows.clutch_torque_Nm[k] = 0.0  # an open clutch has no row
@@ -278,13 +281,13 @@ class DriveFrictions:
     def record(self) -> None:
         """After mj_step: the couplings' torques of the step just taken (nothing to read
         for a driveline without mesh losses or clutches)."""
-        if drive_records(self.rows, self.kind):
+        if self.rows.drive_records:
             record_couplings(self.rows, self.data)
 
     def set_bounds(self, clutch_commands_Nm: tuple[float, float] = (0.0, 0.0)) -> None:
         """Before mj_step: the gear stages' and the clutches' bounds (clutch_tvd: from the
         commands, left and right) from the recorded torques and the speeds now."""
-        if not drive_records(self.rows, self.kind):
+        if not self.rows.drive_records:
             return
         self.rows.clutch_cmd_Nm[:] = [float(c) for c in clutch_commands_Nm]
         set_drive_bounds(self.rows, self.model, self.data.qvel.tolist(), self.kind)
@@ -292,4 +295,4 @@ class DriveFrictions:
     def powers_W(self, v: np.ndarray) -> tuple[float, float]:
         """(gear, clutch) power the friction rows of the last step dissipated at velocity v,
         and the clutches' carried torques (clutch_torque_Nm)."""
-        return drive_friction_powers(self.rows, self.data, v.tolist(), self.kind)
+        return drive_friction_powers(self.rows, self.data, v.tolist())

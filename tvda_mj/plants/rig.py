@@ -26,7 +26,7 @@ from tvda_mj.config.params import DrivelineParams
 from tvda_mj.paper import theory
 from tvda_mj.plants.axle import RPM_PER_RAD_S, AxleProbe, driveline_warnings
 from tvda_mj.plants.drive_friction import DriveFrictions
-from tvda_mj.model.build import AXLE_PREFIX, TWIN_PREFIX, build_rig
+from tvda_mj.model.build import AXLE_PREFIX, TWIN_PREFIX, build_rig, drive_unit_prefixes
 from tvda_mj.physics.bench_energy import BenchLedger
 from tvda_mj.physics.motor import torque_table_warnings
 from tvda_mj.config.scenario import RIG_KIND_INPUTS, SPEED_INPUTS, Scenario
@@ -133,8 +133,8 @@ class RigPlant:
         self._act_dof = [int(m.jnt_dofadr[m.actuator_trnid[a, 0]]) for a in range(m.nu)]
         self._act_dfdv = [float(m.actuator_biasprm[a, 2]) for a in range(m.nu)]
         self._damping = m.dof_damping.copy()
-        self._is_motor = [m.actuator(a).name.startswith((AXLE_PREFIX, TWIN_PREFIX))
-                          for a in range(m.nu)]
+        units = drive_unit_prefixes(self.kind)
+        self._is_motor = [m.actuator(a).name.startswith(units) for a in range(m.nu)]
         self.energy = BenchLedger(scenario.timestep_s)
         self._qvel0 = np.zeros(m.nv)
         self._mid = np.zeros(m.nv)

@@ -51,15 +51,15 @@ from tvda_mj.paper import theory
 from tvda_mj.plants.axle import SPEED_SENSORS, AxleProbe, driveline_warnings
 from tvda_mj.plants.drive_friction import (DRIVE_FRICTION_KINDS,  # noqa: F401 - public name
                                            bind_friction_rows, drive_friction_powers,
-                                           drive_records, record_couplings, set_drive_bounds)
+                                           record_couplings, set_drive_bounds)
 from tvda_mj.plants.rig import has_losses
 from tvda_mj.physics.driveline_losses import overdrive_friction_Nm  # noqa: F401 - public name
 from tvda_mj.physics.energy import TERMS, EnergyLedger
-from tvda_mj.model.build import AXLE_PREFIX, TWIN_PREFIX, build_vehicle
+from tvda_mj.model.build import AXLE_PREFIX, TWIN_PREFIX, build_vehicle, drive_unit_prefixes
 from tvda_mj.config.params import (DEG_PER_RAD, KMH_PER_M_S, MU_MAX, RPM_PER_RAD_S, WHEELS,
                                    twin_motor_params)
 from tvda_mj.physics.engine import Engine
-from tvda_mj.physics.motor import Motor, SpeedController, envelope_torque_Nm, torque_table_warnings
+from tvda_mj.physics.motor import Motor, SpeedController, torque_table_warnings
 from tvda_mj.config.scenario import Scenario, ScenarioError
 from tvda_mj.plants.stepping import KERNELS, advance_steps_python
 from tvda_mj.physics import mf52
@@ -104,13 +104,78 @@ CHANNELS = (
     "main_motor_mech_energy_J", "tv_motor_mech_energy_J", "brake_energy_J",
     *(f"{w}_mz_Nm" for w in WHEELS),
 )
-"""Vehicle telemetry channels after time_s. <w>_slip_ratio and <w>_slip_angle_deg
-are eq. (25) and (28)-(31) from the wheel's state (|V_x| floored at 0.5 m/s);
-<w>_transient_slip_* are the relaxed slips the tyre forces are computed from
-(equal in steady state). Motor energies are electrical (motor + inverter
-efficiency), the *_mech_* ones the shaft work. <w>_mz_Nm is the tyre's aligning
-moment about the vertical (a .tir tyre's; 0 for eq. 26, which has none; reported,
-not applied: the steering is a position servo)."""
+"""Vehicle telemetry channels after time_s, each with its unit and sign, written once here.
+
+Axes and signs are the project's (README "Conventions", tvda_mj/paper/vehicle_theory.py):
+ISO 8855, x forward, y left, z up; yaw (angle, rate, moment) positive counter-clockwise seen
+from above, i.e. a left turn; wheels <w> = fl, fr, rl, rr; positive wheel spin = forward
+travel; T_tv as the paper, T_left - T_right = (1+k) T_tv. "Along / across the heading" is in
+the road plane turned by yaw_deg. Energies integrate since t = 0 over the physics steps.
+
+    =============================  ======  =====================================================
+    channel                        unit    meaning and sign
+    =============================  ======  =====================================================
+    x_m, y_m                       m       the car's centre of mass (the chassis subtree's) in
+                                           the road frame; at (0, 0) heading +x at the start
+    yaw_deg                        deg     heading of the chassis x axis, + counter-clockwise;
+                                           unwrapped (continuous past +-180)
+    yaw_rate_deg_s                 deg/s   the chassis' angular velocity about the vertical,
+                                           + counter-clockwise (a left turn)
+    speed_kmh                      km/h    the centre of mass's horizontal speed, >= 0
+    longitudinal_velocity_m_s      m/s     u: that velocity along the heading, + forward
+    lateral_velocity_m_s           m/s     v: across the heading, + to the left
+    sideslip_angle_deg             deg     beta = atan2(v, u), + when the centre of mass moves
+                                           to the left of the heading (STABLE_SIDESLIP_DEG
+                                           warns beyond it)
+    longitudinal_accel_m_s2,       m/s^2   the chassis frame origin's (the CG at rest)
+    lateral_accel_m_s2                     acceleration along / across the heading, + forward
+                                           / + left (a_y > 0 in a left turn); kinematic, no g
+    front_wheel_angle_deg          deg     the mean front road-wheel angle delta asked (input
+                                           or driver), + steers left
+    steering_wheel_angle_deg       deg     delta times params.steering.ratio, + left
+    fl_/fr_steer_angle_deg         deg     each knuckle's angle (eq. 18's Ackermann), + left
+    <w>_slip_ratio                 1       eq. (25) from the wheel's state (|V_x| floored at
+                                           0.5 m/s), + driving, - braking
+    <w>_slip_angle_deg             deg     eq. (28)-(31) from the wheel's state, + when the
+                                           wheel slides to its right (F_y > 0 pushes it left)
+    <w>_fz_N                       N       vertical load (the wheel's touch sensor), >= 0
+    <w>_fx_N, <w>_fy_N             N       tyre force along the wheel's heading (+ forward) and
+                                           across it (+ to the wheel's left)
+    <w>_speed_rpm                  rpm     wheel spin, + forward travel
+    <w>_transient_slip_ratio,      1, deg  the relaxed slips the tyre forces are computed from
+    <w>_transient_slip_angle_deg           (equal to the two above in steady state; same signs)
+    <w>_brake_torque_Nm            N m     the brake torque acting (its friction row), >= 0
+    main_motor_speed_rpm ...       rpm     the drive's members (main motor, second axle,
+    right_shaft_speed_rpm                  housing, ring, TV motor, half shafts), + as when
+                                           the car drives forward (axle.xml's hinges)
+    main_motor_torque_Nm           N m     applied (eq. 36 response inside Table 2's envelope;
+                                           the engine's with powertrain.main_drive engine),
+                                           + drives forward
+    tv_motor_torque_Nm             N m     applied TV motor torque, the paper's sign (< 0
+                                           moves torque to the right wheel)
+    *_torque_cmd_Nm                N m     the command after the envelope clamp
+    left_/right_shaft_torque_Nm    N m     what each half shaft applies to its wheel (its 1:1
+                                           coupling's force), + drives forward
+    shaft_torque_sum_Nm,           N m     left + right; left - right (= (1+k) T_tv, eq. 11)
+    shaft_torque_difference_Nm
+    main_motor_power_W,            W       mechanical power T omega, + motoring, - generating
+    tv_motor_power_W
+    main_motor_energy_J            J       energy drawn from the source: electrical (P / eff
+                                           motoring, P eff generating: motor + inverter
+                                           efficiency), or the engine's fuel
+    tv_motor_energy_J              J       the TV motor's electrical energy, the same rule
+    main_motor_mech_energy_J,      J       shaft work (the integral of *_power_W)
+    tv_motor_mech_energy_J
+    brake_energy_J                 J       heat in the brakes (the ledger's brake_loss_J), >= 0
+    <w>_mz_Nm                      N m     the tyre's aligning moment about the vertical, +
+                                           counter-clockwise; restoring (< 0 for a small slip
+                                           angle > 0). A .tir tyre's only: 0 for eq. (26),
+                                           which has none; reported, not applied (the steering
+                                           is a position servo)
+    =============================  ======  =====================================================
+
+For kind twin_motor main_motor_* are the left wheel's motor and tv_motor_* the right one's;
+the kinds without a TV unit read 0 there (LOSS_CHANNELS)."""
 
 LOSS_CHANNELS = ("gear_loss_power_W", "clutch_loss_power_W", "gear_loss_energy_J",
                  "clutch_loss_energy_J", "locking_torque_Nm", "left_clutch_torque_cmd_Nm",
@@ -450,10 +515,10 @@ class VehiclePlant:
         st.side_dof[:] = [dof(AXLE_PREFIX + "left_shaft"), dof(AXLE_PREFIX + "right_shaft")]
         if m.nv > MAX_DOFS:
             raise ValueError(f"the car has {m.nv} dofs: the state's per-dof flags cover {MAX_DOFS}")
+        units = drive_unit_prefixes(kind)
         for j in range(m.njnt):
-            if m.joint(j).name.startswith((AXLE_PREFIX, TWIN_PREFIX)):
+            if m.joint(j).name.startswith(units):
                 st.dof_is_drive[int(m.jnt_dofadr[j])] = 1
-        self._drive_records = drive_records(st, kind)
 
     def _set_initial_state(self, speed_m_s: float) -> None:
         """Rolling straight at speed_m_s: every wheel and gear at its kinematic speed."""
@@ -468,8 +533,7 @@ class VehiclePlant:
                   "second_axle": dl.i2 * wheel, "main_motor": n_m,
                   "ring": theory.ring_speed(n_m, dl.i1, dl.i3),
                   "sun": theory.tv_motor_speed(n_m, 0.0, dl.k, dl.i1, dl.i2, dl.i3)}
-        units = (AXLE_PREFIX, TWIN_PREFIX) if self.kind == "twin_motor" else (AXLE_PREFIX,)
-        for unit in units:
+        for unit in drive_unit_prefixes(self.kind):
             for joint, value in speeds.items():
                 j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, unit + joint)
                 if j >= 0:  # the kind's members (no ring and sun without the TV unit)
@@ -562,7 +626,7 @@ class VehiclePlant:
             if st.tv_speed_mode:
                 target = self._input(IN_TV_SPEED, t_s) / RPM_PER_RAD_S
                 command = self.tv_speed.command(target, tv_speed,
-                                                envelope_torque_Nm(p.tv_motor, tv_speed))
+                                                self.tv_motor.envelope_torque_Nm(tv_speed))
             else:
                 command = self._input(IN_TV_TORQUE, t_s)
         else:  # yaw_mode tvda
@@ -672,7 +736,9 @@ class VehiclePlant:
                 p_bearing += cj * vj * vj
             else:
                 p_damper += cj * vj * vj
-        p_mesh, p_clutch = self._drive_friction_powers(v)
+        # the drive's friction rows at the step's start velocity v; each clutch's carried
+        # torque into the state (tvda_mj.plants.drive_friction)
+        p_mesh, p_clutch = drive_friction_powers(st, d, v)
         p_gear = p_mesh + p_bearing
         st.p_gear_W, st.p_clutch_W = p_gear, p_clutch
         self.energy.add(
@@ -680,22 +746,15 @@ class VehiclePlant:
             st.p_tyre_W, st.p_roll_W, st.p_drag_W, p_brake, p_damper,
             -p_constraint - p_brake - p_mesh - p_clutch, p_gear, p_clutch)
 
-    def _drive_friction_powers(self, v: list[float]) -> tuple[float, float]:
-        """(mesh, clutch) power the drive's friction rows dissipated in the step, at the
-        step's start velocity v, and each clutch's carried torque into the state
-        (tvda_mj.plants.drive_friction.drive_friction_powers)."""
-        if not self._drive_records:
-            return 0.0, 0.0
-        return drive_friction_powers(self.state, self.data, v, self.kind)
-
     def _drive_bounds(self) -> None:
         """After the step: the couplings' torques of the step (gear stages, the final drive
         on the housing), and from them and the velocities now the friction bounds of the
         gear stages (LossyGear law) and of the clutches (the kind's law, the clutch commands
         of the step just taken) for the next step: MuJoCo builds the friction rows in
         mj_step1, so a bound written here acts in the next step, one step after the torques
-        it comes from (as on the bench; tvda_mj.plants.drive_friction)."""
-        if not self._drive_records:
+        it comes from (as on the bench; tvda_mj.plants.drive_friction). Nothing to do
+        without such elements (state.drive_records, decided once at bind)."""
+        if not self.state.drive_records:
             return
         record_couplings(self.state, self.data)
         set_drive_bounds(self.state, self.model, self.data.qvel.tolist(), self.kind)

@@ -108,8 +108,11 @@ class VehicleState(ctypes.Structure):
         # the driveline (params.driveline.kind) and its friction elements (mesh losses,
         # clutches; tvda_mj.model.build.mesh_losses, clutch_tendons). The second motor slot
         # (tv_motor, tv, tv_motor_act, adr_tv_motor_speed) is the TV motor of kind tvda and the
-        # right wheel's motor of twin_motor; has_second_motor = 0: no such motor.
+        # right wheel's motor of twin_motor; has_second_motor = 0: no such motor. drive_records
+        # = 1: friction elements to record and bound each step (drive_friction.drive_records,
+        # set once by bind_friction_rows).
         ("driveline_kind", c_int), ("has_second_motor", c_int), ("loss_channels", c_int),
+        ("drive_records", c_int),
         ("twin_ratio2", c_double), ("clutch_tvd_overdrive", c_double),
         ("clutch_tvd_max_torque_Nm", c_double), ("lsd_preload_Nm", c_double),
         ("lsd_locking_coefficient", c_double), ("torsen_bias_ratio", c_double),

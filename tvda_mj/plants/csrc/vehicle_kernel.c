@@ -451,20 +451,13 @@ static double read_brakes(TvdaVehicle* c, const mjData* d) {
   return -power;
 }
 
-/* drive_friction.py drive_records */
-static int drive_records(const TvdaVehicle* c) {
-  int kind = c->driveline_kind;
-  return c->n_loss > 0 || kind == DRIVELINE_CLUTCH_LSD || kind == DRIVELINE_TORSEN
-         || kind == DRIVELINE_CLUTCH_TVD;
-}
-
-/* drive_friction.py drive_friction_powers (vehicle.py VehiclePlant._drive_friction_powers):
+/* drive_friction.py drive_friction_powers (called from vehicle.py VehiclePlant._account):
    (mesh, clutch) power of the drive's friction rows at velocity v; the clutches' carried
    torques */
 static void drive_friction_powers(TvdaVehicle* c, const mjData* d, const double* v,
                                   double* p_mesh_out, double* p_clutch_out) {
   double p_mesh = 0.0, p_clutch = 0.0;
-  if (drive_records(c)) {
+  if (c->drive_records) {  /* drive_friction.py drive_records, decided once at bind */
     for (int k = 0; k < c->n_clutch; k++) c->clutch_torque_Nm[k] = 0.0;  /* open: no row */
     for (int row = d->ne; row < d->ne + d->nf; row++) {
       int type = d->efc_type[row], obj = d->efc_id[row];
@@ -651,7 +644,7 @@ static void set_drive_bounds(TvdaVehicle* c, mjModel* m, const double* qvel) {
 
 /* vehicle.py VehiclePlant._drive_bounds */
 static void drive_bounds(TvdaVehicle* c, mjModel* m, const mjData* d) {
-  if (!drive_records(c)) return;
+  if (!c->drive_records) return;
   record_couplings(c, d);
   set_drive_bounds(c, m, d->qvel);
 }
