@@ -2,7 +2,7 @@
 difference per torque-vectoring driveline, on short runs (3 s, the last 1 s averaged).
 
 The fixtures run the measurement once with lossy gears (every kind, every case) and once
-with lossless gears and no bearing drag (tvda and clutch_tvd on the straight).
+with lossless gears and no bearing drag (the three kinds on the straight).
 """
 
 from __future__ import annotations
@@ -31,9 +31,22 @@ def lossy(tmp_path_factory):
 @pytest.fixture(scope="module")
 def lossless(tmp_path_factory):
     out = tmp_path_factory.mktemp("efficiency") / "lossless"
-    options = EfficiencyOptions(eta=1.0, bearing_drag=0.0, kinds=("tvda", "clutch_tvd"),
-                                cases=("straight",), **SHORT)
-    return run_efficiency(options, out)[1]
+    options = EfficiencyOptions(eta=1.0, bearing_drag=0.0, cases=("straight",), **SHORT)
+    return run_efficiency(options, out)
+
+
+def _window(path: Path, result: dict, tag: str = "matched") -> tuple[dict, dict]:
+    """(the run's params, its logged channels' means over the averaging window)."""
+    run_dir = path.parent / result["runs"][tag]["run"]
+    params = json.loads((run_dir / "params.json").read_text())["params"]
+    header, rows = read_telemetry(run_dir / "telemetry.csv")
+    col = {n: rows[:, i] for i, n in enumerate(header)}
+    w = col["time_s"] >= col["time_s"][-1] - SHORT["window_s"] - 1e-9
+    means = {n: float(np.mean(v[w])) for n, v in col.items()}
+    for side in ("left", "right", "housing"):
+        key = f"{side}_shaft_speed_rpm" if side != "housing" else "housing_speed_rpm"
+        means[f"{side}_rad_s"] = means[key] / RPM_PER_RAD_S
+    return params, means
 
 
 def test_clutch_slip_heat_is_clutch_torque_times_slip_speed(lossy):
@@ -66,10 +79,67 @@ def test_delivered_difference_is_the_requested_one_after_scaling(lossy, kind):
 def test_lossless_tvda_costs_under_5_percent_of_the_clutch_unit(lossless):
     """eta = 1, no drag: the TVDa's cost of dT (its TV motor nearly at rest) is < 5 % of the
     clutch superposition unit's (whose clutch slips at (r - 1) w_housing)."""
-    tvda = lossless["results"]["tvda"]["straight"]["cost_of_dT_W"]
-    clutch = lossless["results"]["clutch_tvd"]["straight"]["cost_of_dT_W"]
+    tvda = lossless[1]["results"]["tvda"]["straight"]["cost_of_dT_W"]
+    clutch = lossless[1]["results"]["clutch_tvd"]["straight"]["cost_of_dT_W"]
     assert clutch > 1000.0
     assert abs(tvda) < 0.05 * clutch
+
+
+def test_lossless_clutch_unit_heats_its_clutch_by_dt_times_its_slip(lossless):
+    """eta = 1, no drag, straight: only the right clutch slips, carrying T_c = |dT|
+    (T_left - T_right = T_cl - T_cr, driveline_theory.clutch_tvd_shaft_torques), so the
+    cost of dT's clutch part is |dT| (r w_housing - w_right) = (r - 1) |dT| w_housing less
+    |dT| times the right side's lead over the housing: the speeds are the matched run's,
+    the clutch torque is not read. Measured -0.10 % (tolerance 0.5 %); the lead (the tyres'
+    slip under +-250 N m) takes 12.7 % off (r - 1) |dT| w_housing, so that form alone
+    would fail."""
+    path, document = lossless
+    result = document["results"]["clutch_tvd"]["straight"]
+    params, m = _window(path, result)
+    r = params["driveline"]["clutch_tvd_overdrive"]
+    dt = abs(result["delivered_dT_Nm"])
+    heat = dt * (r * m["housing_rad_s"] - m["right_rad_s"])
+    assert dt == pytest.approx(500.0, rel=1e-6) and heat > 1000.0
+    assert result["cost_of_dT_parts_W"]["clutches"] == pytest.approx(heat, rel=5e-3)
+
+
+def test_lossless_clutch_units_cost_is_its_clutch_heat_through_the_main_motor(lossless):
+    """eta = 1, no drag, straight: the main motor supplies the clutch heat P_c and the
+    shafts' extra power dP (the tyres' slip under dT) at its efficiency eta_m, so the cost of
+    dT = (P_c + dP) / eta_m - dP. Measured +0.18 % (tolerance 0.5 %; the car's kinetic
+    energy, 0.18 km/h slower in the matched run's window, is the rest)."""
+    path, document = lossless
+    result = document["results"]["clutch_tvd"]["straight"]
+    params, _ = _window(path, result)
+    eta_m = params["main_motor"]["efficiency"]
+    heat = result["cost_of_dT_parts_W"]["clutches"]
+    d_shaft = result["runs"]["matched"]["shaft_W"] - result["runs"]["zero"]["shaft_W"]
+    assert 0.0 < d_shaft < 0.5 * heat
+    assert result["cost_of_dT_W"] == pytest.approx((heat + d_shaft) / eta_m - d_shaft,
+                                                   rel=5e-3)
+
+
+def test_lossless_twin_motors_cost_is_the_regenerating_motors_round_trip(lossless):
+    """eta = 1, no drag, straight, twin motors at eta_m each: the mean wheel torque T0 and
+    dT/2 either side, |dT|/2 > T0, so one motor regenerates. Against dT = 0 (both at T0):
+    cost = (T0 + |dT|/2) w (1/eta_m - 1) + (|dT|/2 - T0) w (1 - eta_m) - 2 T0 w (1/eta_m - 1)
+    = (|dT|/2 - T0) w (1/eta_m - eta_m), T0 and w the matched run's means. Measured
+    +0.81 %, tolerance 2 %: the form takes one T0 and one w for both runs and both wheels,
+    where the matched run's T0 is 2 % above the zero run's (44.6 against 43.7 N m, the
+    tyres' slip under dT) and its wheels turn 2.6 % apart. It fails without T0 (+21 %),
+    with eta_m 0.95 for 0.92 (-39 %), or with the regenerating motor losing
+    |P| (1/eta_m - 1) instead of |P| (1 - eta_m) (about +4 %)."""
+    path, document = lossless
+    result = document["results"]["twin_motor"]["straight"]
+    params, m = _window(path, result)
+    eta_m = params["main_motor"]["efficiency"]
+    half_dt = 0.5 * abs(result["delivered_dT_Nm"])
+    t0 = 0.5 * (m["left_shaft_torque_Nm"] + m["right_shaft_torque_Nm"])
+    w = 0.5 * (m["left_rad_s"] + m["right_rad_s"])
+    assert half_dt == pytest.approx(250.0, rel=1e-6) and 0.0 < t0 < half_dt
+    assert result["cost_of_dT_parts_W"]["gears"] == 0.0
+    assert result["cost_of_dT_W"] == pytest.approx((half_dt - t0) * w * (1 / eta_m - eta_m),
+                                                   rel=2e-2)
 
 
 def test_efficiency_json_has_every_kind_and_case_with_its_figures(lossy):

@@ -67,9 +67,9 @@ def test_the_same_seed_gives_the_same_episodes_bit_for_bit(task):
         runs.append([rollout(environment, actions)[:2] for _ in range(2)])  # two episodes
     (first_a, second_a), (first_b, second_b) = runs
     for (obs_a, rew_a), (obs_b, rew_b) in ((first_a, first_b), (second_a, second_b)):
-        assert rew_a == rew_b and len(obs_a) == 101
+        assert rew_a == rew_b and len(obs_a) == len(obs_b) == 101
         for a, b in zip(obs_a, obs_b):
-            assert a.keys() == b.keys()
+            assert set(a) == set(b) == set(tvda_env.OBSERVATION_NAMES)
             assert all(np.array_equal(a[k], b[k]) for k in a)
 
 
@@ -142,13 +142,16 @@ def test_observations_are_the_sensors_and_the_reference_only(task, monkeypatch):
     from tvda_mj.plants.vehicle import CHANNELS
     keep = {CHANNELS.index(c) for c in SENSOR_CHANNELS + DRIVER_CHANNELS}
     poison = np.array([i not in keep for i in range(len(CHANNELS))])
+    assert poison.any()
 
     def poisoned(self, out):
         real(self, out)
         out[poison] = np.nan
     monkeypatch.setattr(VehiclePlant, "measure", poisoned)
     poisoned_run, _, _ = rollout(tvda_env.load(task, seed=0, duration_s=0.5), actions)
+    assert len(clean) == len(poisoned_run) == 51  # the first observation and 50 steps
     for a, b in zip(clean, poisoned_run):
+        assert set(a) == set(tvda_env.OBSERVATION_NAMES)
         assert all(np.array_equal(a[k], b[k]) for k in a)
 
 
@@ -197,6 +200,7 @@ def test_the_tvda_controller_through_the_env_is_the_closed_loop():
         loop.advance_steps(k * 10, 10)
         plant.measure(row)
         reference.append(row[index])
+    assert len(yaw_rate) == 150  # 1.5 s of 10 ms control steps
     assert np.array_equal(yaw_rate, reference)
     assert max(abs(r) for r in yaw_rate) > 1.0  # deg/s: the car turned
 

@@ -228,3 +228,116 @@ def test_rolling_resistance_moment_opposes_forward_rolling(sedan):
 def test_wheel_off_the_ground_gives_no_force(full):
     r = mf52.combined(full, 0.1, 0.1, np.array([0.0, -100.0]))
     assert all(np.all(v == 0) for v in r)
+
+
+# --- camber and combined slip on the project's tyre, against the MF 5.2 formulas ---------
+# The MF 5.2 (PAC2002) equations of Pacejka, Tire and Vehicle Dynamics (section 4.3.2) in
+# the form MF-Tyre 5.2 evaluates them, written out with the numbers of
+# TVDa_Sedan_combined.tir: the slip angle alpha itself where later editions write
+# alpha* = tan(alpha) (4e-4 relative apart at the angles used here); every scaling factor
+# of the file is 1 but LFZO = 0.81; no RBX3 / RBY4 (MF 6.1 terms); RHX1, RHY1-2, RBY3 and
+# RVY1-6 are 0 in the file, so the weighting functions' shifts and S_Vyk vanish.
+
+def _combined_tyre():
+    from tvda_mj.resources import tires_dir
+
+    tir = read_tir(tires_dir() / "TVDa_Sedan_combined.tir")
+    assert tir.tyre_side == "LEFT" and tir["LFZO"] == 0.81  # the values written out below
+    return tir
+
+
+def _load_increment(tir, fz):
+    fz0p = tir.fnomin * tir["LFZO"]
+    return fz0p, (fz - fz0p) / fz0p
+
+
+def test_camber_scales_the_cornering_stiffness_by_one_minus_pky3_gamma():
+    """K_y(gamma) = PKY1 F_z0' sin(2 atan(F_z / (PKY2 F_z0'))) (1 - PKY3 |gamma|):
+    at 3 deg the file's PKY3 = -0.024778 raises |K_y| by 0.13 %."""
+    tir = _combined_tyre()
+    fz, gamma = 3000.0, math.radians(3.0)
+    fz0p, _ = _load_increment(tir, fz)
+    ky = (-21.92 * fz0p * math.sin(2.0 * math.atan(fz / (2.0012 * fz0p)))
+          * (1.0 + 0.024778 * gamma))
+    assert mf52.cornering_stiffness(tir, fz, gamma) == pytest.approx(ky, rel=1e-12)
+
+
+def test_camber_side_force_is_the_mf52_formula_at_one_point():
+    """F_y0 at F_z = 3000 N, alpha = 2 deg, gamma = 3 deg, every camber term of the file
+    written out: S_Hy's PHY3, S_Vy's PVY3 + PVY4 dfz, mu_y's PDY3 gamma^2, E_y's
+    PEY3 + PEY4 gamma, K_y's PKY3 |gamma|. The reference (mf52.fy_pure, mf52.combined at
+    kappa = 0) and the car's scalar form (mf52_step.forces) give it to 1e-12; camber moves
+    F_y0 by 6.7 % here (asserted > 5 %), so the terms are not negligible at this point."""
+    from tvda_mj.physics import mf52_step
+
+    tir = _combined_tyre()
+    fz, alpha, gamma = 3000.0, math.radians(2.0), math.radians(3.0)
+    fz0p, dfz = _load_increment(tir, fz)
+
+    def fy0(g):
+        shy = (0.0026747 + 8.9094e-5 * dfz) + 0.031415 * g
+        svy = fz * ((0.037318 - 0.010049 * dfz) + (-0.32931 - 0.69553 * dfz) * g)
+        ky = -21.92 * fz0p * math.sin(2.0 * math.atan(fz / (2.0012 * fz0p))) \
+            * (1.0 + 0.024778 * abs(g))
+        mu_y = (1.0489 - 0.18033 * dfz) * (1.0 + 2.8821 * g ** 2)
+        c_y, d_y = 1.3507, mu_y * fz
+        a_y = alpha + shy
+        e_y = min((-0.0074722 - 0.0063208 * dfz)
+                  * (1.0 - (-9.9935 - 760.14 * g) * math.copysign(1.0, a_y)), 1.0)
+        return _closed_form(a_y, ky / (c_y * d_y), c_y, d_y, e_y) + svy
+
+    expected = fy0(gamma)
+    assert abs(expected - fy0(0.0)) > 0.05 * abs(fy0(0.0))
+    assert float(mf52.fy_pure(tir, alpha, fz, gamma)) == pytest.approx(expected, rel=1e-12)
+    assert float(mf52.combined(tir, 0.0, alpha, fz, gamma).Fy) == \
+        pytest.approx(expected, rel=1e-12)
+    row = mf52_step.coefficient_row(tir, True)
+    assert mf52_step.forces(row, 0.0, alpha, fz, gamma, 1.0)[1] == \
+        pytest.approx(expected, rel=1e-12)
+
+
+def _weighting(x, b, c, e):
+    """cos(C atan(B x - E (B x - atan(B x)))), the numerator of G (the shift is 0)."""
+    return math.cos(c * math.atan(b * x - e * (b * x - math.atan(b * x))))
+
+
+def test_the_longitudinal_weighting_g_xa_is_the_mf52_formula_at_one_point():
+    """G_xa = F_x / F_x0 at kappa = 0.05, alpha = 4 deg, F_z = 5000 N:
+    cos(C_xa atan(B_xa alpha - E_xa (B_xa alpha - atan(B_xa alpha)))) (S_Hxa = RHX1 = 0, so
+    the denominator is 1), B_xa = RBX1 cos(atan(RBX2 kappa)), C_xa = RCX1,
+    E_xa = REX1 + REX2 dfz, with the file's fitted values; mf52.combined and mf52_step."""
+    from tvda_mj.physics import mf52_step
+
+    tir = _combined_tyre()
+    kappa, alpha, fz = 0.05, math.radians(4.0), 5000.0
+    _, dfz = _load_increment(tir, fz)
+    b_xa = 19.6086 * math.cos(math.atan(21.3016 * kappa))
+    g_xa = _weighting(alpha, b_xa, 0.9937, -0.182033 + 0.790418 * dfz)
+    assert 0.5 < g_xa < 0.95  # a real reduction at this point
+    pure = float(mf52.fx_pure(tir, kappa, fz))
+    assert float(mf52.combined(tir, kappa, alpha, fz).Fx) == pytest.approx(g_xa * pure,
+                                                                          rel=1e-12)
+    row = mf52_step.coefficient_row(tir, True)
+    assert mf52_step.forces(row, kappa, alpha, fz, 0.0, 1.0)[0] == \
+        pytest.approx(g_xa * pure, rel=1e-12)
+
+
+def test_the_lateral_weighting_g_yk_is_the_mf52_formula_at_one_point():
+    """G_yk = F_y / F_y0 at kappa = 0.1, alpha = 3 deg, F_z = 5000 N:
+    cos(C_yk atan(B_yk kappa - E_yk (B_yk kappa - atan(B_yk kappa)))) (S_Hyk = RHY1 + RHY2
+    dfz = 0), B_yk = RBY1 cos(atan(RBY2 (alpha - RBY3))), C_yk = RCY1,
+    E_yk = REY1 + REY2 dfz; S_Vyk = 0 (RVY1-6 = 0), so F_y = G_yk F_y0."""
+    from tvda_mj.physics import mf52_step
+
+    tir = _combined_tyre()
+    kappa, alpha, fz = 0.1, math.radians(3.0), 5000.0
+    _, dfz = _load_increment(tir, fz)
+    b_yk = 28.0592 * math.cos(math.atan(20.4023 * alpha))
+    g_yk = _weighting(kappa, b_yk, 1.0, -0.0110605 - 0.69444 * dfz)
+    assert 0.3 < g_yk < 0.95
+    pure = float(mf52.fy_pure(tir, alpha, fz))
+    assert float(mf52.combined(tir, kappa, alpha, fz).Fy) == pytest.approx(g_yk * pure,
+                                                                          rel=1e-12)
+    row = mf52_step.coefficient_row(tir, True)
+    assert mf52_step.forces(row, kappa, alpha, fz, 0.0, 1.0)[1] == \
+        pytest.approx(g_yk * pure, rel=1e-12)

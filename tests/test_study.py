@@ -2,8 +2,14 @@
 
 A maneuver sweep's point is one controller's whole procedure: its sweep.csv row holds the
 metrics `tvda maneuver` gives for the point's scenario. The fixture runs both halves of
-the study on two TV motor sizes at k = 4, the sine with dwell quick and the lane change at
-the passive car's best speed only (a few short runs a point).
+the study on the two TV motor sizes either side of the README's threshold at k = 4 (55 and
+60 N m), the sine with dwell quick and the lane change at the passive car's best speed
+only (a few short runs a point).
+
+Quick sine with dwell (the first amplitude of at least 5 A and the last, to the left
+only) gives the README's full-procedure verdicts and ratios at the thresholds (measured
+2026-12-15: 43.1 / 20.6 % at k = 3, 37.5 / 32.7 % at k = 4, 40.5 / 34.9 % at k = 5 for the
+failing / passing size, as in the README's table), at about 1 s a point.
 """
 
 from __future__ import annotations
@@ -25,10 +31,22 @@ from tvda_mj.tools import study_figures as sf
 REPO = Path(__file__).resolve().parent.parent
 SWD = REPO / "scenarios/study_tv_motor_sine_with_dwell.toml"
 DLC = REPO / "scenarios/study_tv_motor_lane_change.toml"
-SMALL = ("params.tv_motor={peak_torque_Nm = 30.0, peak_power_W = 1666.7, "
-         "rated_power_W = 1111.1},{peak_torque_Nm = 540.0, peak_power_W = 30000.0, "
-         "rated_power_W = 20000.0}")
-GRID = ["params.driveline.k=4.0", SMALL]
+TV_MOTORS = {  # the study's sizes (scenarios/study_tv_motor_*.toml) by peak torque, N m
+    45: "{peak_torque_Nm = 45.0, peak_power_W = 2500.0, rated_power_W = 1666.7}",
+    50: "{peak_torque_Nm = 50.0, peak_power_W = 2777.8, rated_power_W = 1851.9}",
+    55: "{peak_torque_Nm = 55.0, peak_power_W = 3055.6, rated_power_W = 2037.0}",
+    60: "{peak_torque_Nm = 60.0, peak_power_W = 3333.3, rated_power_W = 2222.2}",
+    90: "{peak_torque_Nm = 90.0, peak_power_W = 5000.0, rated_power_W = 3333.3}",
+}
+THRESHOLDS = {3: (60, 90), 4: (55, 60), 5: (45, 50)}
+"""k: (the largest failing, the smallest passing TV motor) of the README's study table."""
+
+
+def _sizes(*torques: int) -> str:
+    return "params.tv_motor=" + ",".join(TV_MOTORS[t] for t in torques)
+
+
+GRID = ["params.driveline.k=4.0", _sizes(*THRESHOLDS[4])]
 DLC_SETS = ["maneuver.max_speed_kmh=62.0"]  # one run a point: the passive car's best speed
 
 
@@ -72,7 +90,9 @@ def test_a_point_is_one_controllers_procedure_with_its_metrics_in_sweep_csv(stud
     for row in rows:
         document = json.loads((swd.parent / row["point"] / "maneuver.json").read_text())
         assert list(document["results"]) == ["tvda"] and document["quick"] is True
-        for key, value in scalar_metrics(document["results"]["tvda"]).items():
+        metrics = scalar_metrics(document["results"]["tvda"])
+        assert "passed" in metrics and "yaw_rate_ratio_1_0s_pct" in metrics
+        for key, value in metrics.items():
             cell = row[key]
             if value is None:
                 assert cell == ""
@@ -109,10 +129,23 @@ def test_report_draws_the_study_and_its_pareto_front(study, capsys):
     printed = capsys.readouterr().out
     answer = sf.study_answer(sf.study_points(sf.load_study_sweep(swd.parent),
                                              sf.load_study_sweep(dlc.parent)))
-    if answer is None:
-        assert "no point passes both tests" in printed
-    else:
-        assert f"smallest passing TV motor {answer['peak_torque_Nm']:g} N m" in printed
+    assert answer is not None and answer["peak_torque_Nm"] == 60.0  # the README's, k = 4
+    assert "smallest passing TV motor 60 N m" in printed
+
+
+@pytest.mark.parametrize("k", (3, 5))
+def test_the_smallest_tv_motor_passing_the_sine_with_dwell_is_the_readmes(k, tmp_path):
+    """The README's study table at k = 3 and 5 (k = 4: the fixture, test above): the TVDa
+    controller passes the quick sine with dwell with 90 and 50 N m and fails with the next
+    smaller sizes of the study, 60 and 45 N m. The TV motor sizes the closed loop needs
+    scale as 1 / (1 + k)."""
+    failing, passing = THRESHOLDS[k]
+    grid = merge_grid(sweep_table(SWD)["grid"],
+                      parse_grid([f"params.driveline.k={k:.1f}", _sizes(failing, passing)]))
+    rows = read_sweep(run_sweep(SWD, grid, tmp_path, jobs=2, progress=False,
+                                points=ManeuverPoints("tvda", quick=True)))
+    verdicts = {r["params.tv_motor"]: (r["status"], r["passed"]) for r in rows}
+    assert verdicts == {TV_MOTORS[failing]: ("ok", "false"), TV_MOTORS[passing]: ("ok", "true")}
 
 
 def _point(torque, margin, energy, passed=True):

@@ -59,7 +59,9 @@ def test_every_point_ran_ok_on_the_cluster(sweeps):
 
 def test_telemetry_is_byte_identical_to_the_process_executor(sweeps):
     on_ray, local = sweeps
-    for row in read_sweep(local):
+    rows = read_sweep(local)
+    assert len(rows) == 3
+    for row in rows:
         name = row["point"]
         a = (on_ray.parent / name / "telemetry.csv").read_bytes()
         b = (local.parent / name / "telemetry.csv").read_bytes()
@@ -68,7 +70,9 @@ def test_telemetry_is_byte_identical_to_the_process_executor(sweeps):
 
 def test_summary_and_params_match_the_process_executor_but_for_timing(sweeps):
     on_ray, local = sweeps
-    for row in read_sweep(local):
+    rows = read_sweep(local)
+    assert len(rows) == 3
+    for row in rows:
         name = row["point"]
         assert _without_timing(on_ray.parent / name / "summary.json") == \
             _without_timing(local.parent / name / "summary.json"), name
@@ -80,7 +84,9 @@ def test_sweep_csv_matches_the_process_executor_but_for_timing(sweeps):
     on_ray, local = sweeps
     drop = lambda rows: [{k: v for k, v in r.items() if k not in TIMING_FIELDS}  # noqa: E731
                          for r in rows]
-    assert drop(read_sweep(on_ray)) == drop(read_sweep(local))
+    rows = read_sweep(local)
+    assert len(rows) == 3
+    assert drop(read_sweep(on_ray)) == drop(rows)
 
 
 def test_sweep_json_reports_each_points_cost_against_its_physics(sweeps):
@@ -89,6 +95,7 @@ def test_sweep_json_reports_each_points_cost_against_its_physics(sweeps):
     on_ray, _ = sweeps
     doc = json.loads((on_ray.parent / "sweep.json").read_text(encoding="utf-8"))
     assert doc["executor"] == "RayExecutor" and doc["points_run"] == 3
+    assert len(doc["per_point"]) == 3
     for p in doc["per_point"]:
         summary = json.loads((on_ray.parent / p["point"] / "summary.json").read_text())
         assert p["steps_wall_s"] == summary["wall_breakdown_s"]["steps"]

@@ -4,7 +4,7 @@ The per-step scalar form (tvda_mj.physics.mf52_step) against the vectorized
 reference (tvda_mj.physics.mf52), the transient model's lengths and limits
 against the MF 5.2 formulas written out here, and the car on the shipped
 Sedan file against closed forms: parking, the bicycle model's yaw-rate gain
-with the file's cornering stiffness, mirror symmetry. C against Python on a
+with the file's cornering stiffness and pneumatic trail, mirror symmetry. C against Python on a
 .tir tyre is in tests/test_kernel.py.
 """
 
@@ -227,21 +227,65 @@ def test_parked_car_on_the_tir_tyre_does_not_creep(parked):
     assert abs(parked["yaw_deg"][-1] - parked["yaw_deg"][half]) < 1e-3
 
 
-def test_linear_cornering_yaw_rate_matches_the_bicycle_model_with_the_files_stiffness():
-    """60 km/h, 1 deg mean front wheel angle: yaw rate = bicycle model within 5 %, with each
-    axle's cornering stiffness 2 |K_y| of the .tir file (mf52.cornering_stiffness) at its
-    static load."""
-    plant = VehiclePlant(vehicle_scenario(
-        duration_s=6.0, initial_speed_kmh=60.0, params=ON_SEDAN,
-        inputs={"main_motor_torque_Nm": [[0.0, 15.0]],
-                "front_wheel_angle_deg": [[0.0, 0.0], [1.0, 1.0]]}))
-    run = drive(plant, 6.0)
+# The bicycle model on the Sedan tyre: each axle's cornering stiffness 2 |K_y| and pneumatic
+# trail t of the file at its static load. The trail puts each axle's side force t behind it
+# (M_z = -t F_y), so the yaw balance F_yf (a - t_f) = F_yr (b + t_r) and
+# delta = L / R + alpha_f - alpha_r give r = V delta / (L + K' V^2) with
+#     K' = m / L' ((b + t_r) / C_f - (a - t_f) / C_r),   L' = a + b + t_r - t_f.
+# On the Sedan K (t = 0) is -1.97e-4 s^2/m (mild oversteer) but K' is +2.1e-5: the trails
+# (24 and 26 mm) make the car nearly neutral.
+STRAIGHT_KMH, STEER_DEG, CRUISE_NM = 100.0, 0.25, 20.0  # 0.14 g; 100 -> 101.3 km/h in 6 s
+
+
+def _axle_trail_m(fz_N: float) -> float:
+    """-dM_z/dF_y of the file at zero slip (left tyre; the right one is its mirror image)."""
+    a = 1e-4
+    plus, minus = mf52.combined(SEDAN, 0.0, a, fz_N), mf52.combined(SEDAN, 0.0, -a, fz_N)
+    return -float(plus.Mz - minus.Mz) / float(plus.Fy - minus.Fy)
+
+
+def _bicycle_yaw_rate_deg_s(speed_m_s: float, trail: bool) -> float:
     c_front = 2.0 * abs(float(mf52.cornering_stiffness(SEDAN, FZ_FRONT)))
     c_rear = 2.0 * abs(float(mf52.cornering_stiffness(SEDAN, FZ_REAR)))
-    k_us = vt.understeer_gradient_s2_per_m(M, LF, LR, c_front, c_rear)
-    speed = run["speed_kmh"][-1] / 3.6
-    expected = math.degrees(vt.bicycle_yaw_rate_rad_s(speed, math.radians(1.0), L, k_us))
-    assert run["yaw_rate_deg_s"][-1] == pytest.approx(expected, rel=0.05)
+    t_front, t_rear = (_axle_trail_m(FZ_FRONT), _axle_trail_m(FZ_REAR)) if trail else (0, 0)
+    k = M / (L + t_rear - t_front) * ((LR + t_rear) / c_front - (LF - t_front) / c_rear)
+    return math.degrees(vt.bicycle_yaw_rate_rad_s(speed_m_s, math.radians(STEER_DEG), L, k))
+
+
+@pytest.fixture(scope="module")
+def cornering():
+    """(measured yaw rate in deg/s, speed in m/s) after 5 s at STEER_DEG from 100 km/h."""
+    plant = VehiclePlant(vehicle_scenario(
+        duration_s=6.0, initial_speed_kmh=STRAIGHT_KMH, params=ON_SEDAN,
+        inputs={"main_motor_torque_Nm": [[0.0, CRUISE_NM]],
+                "front_wheel_angle_deg": [[0.0, 0.0], [1.0, STEER_DEG]]}))
+    run = drive(plant, 6.0, every_s=0.1)
+    return float(run["yaw_rate_deg_s"][-1]), float(run["speed_kmh"][-1]) / 3.6
+
+
+def test_linear_cornering_yaw_rate_matches_the_bicycle_model_with_the_files_stiffness(
+        cornering):
+    """100 km/h, 0.25 deg mean front wheel angle (0.14 g): yaw rate = the bicycle model with
+    the file's cornering stiffnesses and trails (K' above) within 2.5 %.
+
+    Measured +1.40 %. The rest is the rear drive force's combined slip (25 N m instead of
+    20 gives +0.44 %), so the tolerance is not tighter. It fails if the car used another
+    stiffness (measured against the model with it): front axle 2 % softer +4.9 %, rear 2 %
+    stiffer +4.8 %, the rear's stiffness per load on the front +7.4 %, eq. (26)'s +66 %;
+    or no trail at all (-5.1 %, next test). Neutral steer (+0.8 %) is not told apart: with
+    its trails the Sedan car is nearly neutral (K' V^2 = +0.017)."""
+    yaw_rate, speed = cornering
+    assert yaw_rate == pytest.approx(_bicycle_yaw_rate_deg_s(speed, trail=True), rel=0.025)
+
+
+def test_the_aligning_moment_makes_the_car_understeer_more_than_its_cornering_stiffness(
+        cornering):
+    """The same run against the bicycle model with the stiffnesses alone (t = 0, K < 0): the
+    car yaws more than 2.5 % less (measured -5.1 %; the trails add (K' - K) V^2 = 0.17 m
+    beside L = 2.68 m). At 60 km/h and 1 deg the gap is only -1.6 %, too small beside the
+    +1.4 % residual above to tell the two models apart."""
+    yaw_rate, speed = cornering
+    assert yaw_rate < 0.975 * _bicycle_yaw_rate_deg_s(speed, trail=False)
 
 
 def _turn(params: dict, sign: float) -> dict[str, np.ndarray]:
