@@ -23,7 +23,7 @@ LAYERS = {
     "maneuvers": 7, "env": 7,
     "tools": 8,
     "cli": 9,
-    "__main__": 10, "__init__": 10,
+    "console": 10, "__main__": 11, "__init__": 11,
 }
 """Rank of each top-level part of tvda_mj: a module may import only parts of equal or
 lower rank (and, at equal rank, only its own part)."""

@@ -227,31 +227,40 @@ def test_a_failure_before_the_steps_reaps_the_forked_recorder(tmp_path, monkeypa
     assert list(tmp_path.iterdir()) == []
 
 
-def test_recorder_batches_carry_rows_and_the_cars_snapshots_bit_for_bit():
-    """What the parent sends the forked recorder (_pack, pickled) comes back as the same
-    calls in the same order, every array byte-identical (tyre fields included)."""
+def test_recorder_slots_carry_rows_and_the_cars_snapshots_bit_for_bit():
+    """What the parent puts into the shared slots comes back (SlotRing.calls) as the same
+    calls in the same order, every array byte-identical (tyre fields included), also where
+    the ring has wrapped around and for a slot with a row only."""
     import dataclasses
-    import pickle
+    import mmap
 
     from conftest import vehicle_scenario
     from tvda_mj.plants.vehicle import VehiclePlant
-    from tvda_mj.sinks.recording_process import _pack, _unpack
+    from tvda_mj.sinks.slot_ring import SlotRing, snapshot_shapes
 
     plant = VehiclePlant(vehicle_scenario(duration_s=0.2, initial_speed_kmh=30.0))
     row = np.zeros(len(plant.channels))
-    calls = []
-    for i in range(5):
+    ring = SlotRing(mmap.mmap(-1, 1 << 14), 64, len(row), snapshot_shapes(plant.snapshot()))
+    assert 2 <= ring.capacity < 7  # the slots below wrap around
+    sent, back = [], []
+    for i in range(7):
         plant.advance_steps(10 * i, 10)
         plant.read(row)
-        calls += [(True, 0.0, row.copy()), (False, np.float64(0.01 * (i + 1)), plant.snapshot())]
-    calls.append((True, 0.0, row.copy() + 1.0))
-    back = list(_unpack(pickle.loads(pickle.dumps(_pack(calls)))))
-    assert [(c[0], c[1]) for c in back] == [(c[0], c[1]) for c in calls]
-    for (is_row, _, sent), (_, _, got) in zip(calls, back):
+        ring.clear(i)
+        ring.put_row(i, row)
+        calls = [(True, 0.0, row.copy())]
+        if i != 3:
+            t_s = 0.01 * (i + 1)
+            ring.put_snapshot(i, t_s, plant.snapshot())
+            calls.append((False, t_s, plant.snapshot()))
+        sent += calls
+        back += list(ring.calls(i))
+    assert [(c[0], c[1]) for c in back] == [(c[0], c[1]) for c in sent]
+    for (is_row, _, want), (_, _, got) in zip(sent, back):
         if is_row:
-            assert got.tobytes() == sent.tobytes()
+            assert got.tobytes() == want.tobytes()
         else:
-            assert sent.tire_forces is not None
-            for f in dataclasses.fields(sent):
+            assert want.tire_forces is not None
+            for f in dataclasses.fields(want):
                 assert np.asarray(getattr(got, f.name)).tobytes() == \
-                    np.asarray(getattr(sent, f.name)).tobytes(), f.name
+                    np.asarray(getattr(want, f.name)).tobytes(), f.name

@@ -2,6 +2,6 @@
 
 import sys
 
-from tvda_mj.cli import main
+from tvda_mj.console import main
 
 sys.exit(main())

@@ -14,6 +14,10 @@ from __future__ import annotations
 import importlib.resources
 from pathlib import Path
 
+VERSION = "0.1.0"
+"""tvda_mj's version: pyproject.toml reads it from here (one place), the run markers write
+it (tvda_mj.run.rundir) without asking importlib.metadata (10-25 ms a run)."""
+
 _REPOSITORY = Path(__file__).resolve().parent.parent
 
 

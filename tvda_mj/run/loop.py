@@ -13,9 +13,11 @@ flushed and summary.json says what happened.
 Speed as a user sees it: MuJoCo is imported without its OpenGL probing (nothing
 renders here). With RunOptions.recorder_process (`tvda run`: one run a process)
 Rerun is never imported by the run's own process: recording.rrd is written by a
-recorder forked before the steps start (tvda_mj.sinks.recording_process; in
-place where a fork is not safe), so its import and its encoding run beside the
-simulation. A process that makes many runs (sweep and maneuver workers, the
+recorder process (tvda_mj.sinks.recording_process; in place where a fork is not
+safe), the one the console script started before its own imports
+(tvda_mj.console), else one forked before the steps start, so that its import
+and its encoding run beside the simulation. A recording that cannot open stops
+the run as soon as the recorder says so. A process that makes many runs (sweep and maneuver workers, the
 bench, the environment) opens the recording in place and imports Rerun once.
 summary.json's wall_s is the whole run() call, split by wall_breakdown_s into
 exclusive parts that add up to it (WALL_PARTS).
@@ -199,6 +201,8 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
             step = n_steps
     except KeyboardInterrupt:  # SIGINT while a handler of the caller's own was in place
         status, message = "interrupted", f"interrupted at t = {step * dt:.6g} s"
+    except RecordingOpenError as err:  # the recorder said so while the run stepped
+        open_failed = err
     except Exception as err:  # noqa: BLE001 - keep what was logged, say what happened
         step += getattr(err, "steps_done", 0)  # the step that failed, inside its chunk
         status = "error"

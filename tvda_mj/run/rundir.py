@@ -24,6 +24,7 @@ import shutil
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from tvda_mj.resources import VERSION
 from tvda_mj.config.error_text import first_line
 from tvda_mj.config.scenario import ScenarioError
 
@@ -46,13 +47,8 @@ LEGACY_RUN_OPTIONAL = frozenset({"recording.rrd", "summary.json.tmp", "params.js
 
 
 def tvda_version() -> str:
-    """The installed tvda_mj version ('unknown' when it is not installed)."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("tvda_mj")
-    except PackageNotFoundError:
-        return "unknown"
+    """The tvda_mj version that writes (tvda_mj.resources.VERSION)."""
+    return VERSION
 
 
 def write_json_atomic(path: Path, obj: Any) -> None:
