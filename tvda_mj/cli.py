@@ -164,7 +164,8 @@ def _parser() -> argparse.ArgumentParser:
     pa = sub.add_parser("params", help="every parameter a scenario can set: unit, default, "
                         "allowed range and source")
     pa.add_argument("group", nargs="?", default=None,
-                    help="only this group, e.g. driveline or road (default: all)")
+                    help="only this group, e.g. driveline or road, or maneuver (each "
+                    "standard's [maneuver] keys) (default: all)")
     return p
 
 
@@ -460,10 +461,14 @@ def _cmd_tire(args: argparse.Namespace) -> int:
 
 
 def _cmd_params(args: argparse.Namespace) -> int:
+    from tvda_mj.config.maneuver_keys import format_maneuver_keys
     from tvda_mj.config.params import format_parameters
     from tvda_mj.config.scenario import parameter_group
 
-    print(format_parameters(parameter_group(args.group)), end="")
+    if args.group != "maneuver":
+        print(format_parameters(parameter_group(args.group)), end="")
+    if args.group in (None, "maneuver"):
+        print(("\n" if args.group is None else "") + format_maneuver_keys(), end="")
     return 0
 
 

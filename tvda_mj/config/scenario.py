@@ -41,6 +41,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+from tvda_mj.config.maneuver_keys import maneuver_settings
 from tvda_mj.config.params import (ROAD_GROUP, ParameterError, Params, RoadParams, build_params,
                                    field_names, parameter_groups, scenario_key)
 from tvda_mj.config.timetable import TableError, TimeTable
@@ -167,7 +168,8 @@ class Scenario:
     driver: DriverSetup | None = None
     maneuver: dict[str, Any] | None = None
     """The [maneuver] table as written: the standard and its parameters, for `tvda maneuver`
-    (tvda_mj.maneuvers checks it); `tvda run` runs the scenario itself, the procedure's base."""
+    (checked here against the standard's keys, tvda_mj.config.maneuver_keys); `tvda run`
+    runs the scenario itself, the procedure's base."""
 
     @property
     def control_every_steps(self) -> int:
@@ -468,6 +470,12 @@ def _validate(raw: dict[str, Any], origin: str, overrides: tuple[str, ...]) -> S
     if "maneuver" in raw and not isinstance(raw["maneuver"], dict):
         raise _Invalid("maneuver", f"maneuver = {_short(raw['maneuver'])}: must be a table "
                        "(standard = ..., its parameters; read by `tvda maneuver`)")
+    if "maneuver" in raw:
+        try:
+            maneuver_settings(raw["maneuver"])
+        except ParameterError as err:
+            raise _Invalid(err.key, f"{err.key} = {_short(err.value)}: {err.allowed}") \
+                from None
     sc = raw.get("scenario")
     if not isinstance(sc, dict):
         raise _Invalid("scenario", f"scenario = {sc!r}: a [scenario] table is required "

@@ -117,6 +117,17 @@ def passive_understeer_gradient_s2_per_m(params: Params) -> float:
                                         c_f, c_r)
 
 
+def steady_steering_wheel_angle_deg(params: Params, speed_m_s: float,
+                                    lateral_accel_m_s2: float) -> float:
+    """The steering-wheel angle the passive car's linear bicycle model needs for a steady
+    lateral acceleration a_y at speed V: delta = (L + K V^2) a_y / V^2 (road wheel, rad,
+    K of `passive_understeer_gradient_s2_per_m`), times params.steering.ratio, in degrees."""
+    k = passive_understeer_gradient_s2_per_m(params)
+    delta = (params.vehicle.wheelbase_m + k * speed_m_s ** 2) * lateral_accel_m_s2 \
+        / speed_m_s ** 2
+    return delta * DEG_PER_RAD * params.steering.ratio
+
+
 def understeer_gradient_deg_per_g(k_s2_per_m: float) -> float:
     """K in road-wheel degrees per g: delta = L/R + K a_y, so K_deg_per_g = K g 180/pi."""
     return k_s2_per_m * G_M_S2 * DEG_PER_RAD

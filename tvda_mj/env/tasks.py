@@ -48,7 +48,7 @@ from tvda_mj.config.params import DEG_PER_RAD, KMH_PER_M_S, Params, build_params
 from tvda_mj.config.scenario import Scenario, validate
 from tvda_mj.control.driver import Path
 from tvda_mj.control.ecu import ClosedLoopPlant
-from tvda_mj.control.reference import YawRateReference, passive_understeer_gradient_s2_per_m
+from tvda_mj.control.reference import YawRateReference, steady_steering_wheel_angle_deg
 from tvda_mj.plants.signals import Sensors
 from tvda_mj.plants.vehicle import VehiclePlant
 
@@ -159,7 +159,8 @@ def steering_profile(rng: np.random.Generator, params: Params, speed_m_s: float,
 
     The amplitude scale is the steering-wheel angle that gives max_lateral_accel_m_s2 in
     the passive car's linear steady state at speed_m_s, A = ratio (L + K V^2) a / V^2
-    (the linear range of the tyres at 4 m/s^2); each profile stays within +-A:
+    (`steady_steering_wheel_angle_deg`, V at least 1 m/s; the linear range of the tyres at
+    4 m/s^2); each profile stays within +-A:
 
     * "sines": two or three sines of 0.2-1.0 Hz with random phases, their amplitudes a
       random split of 0.4-1.0 A, faded in over the first second (raised cosine);
@@ -170,9 +171,8 @@ def steering_profile(rng: np.random.Generator, params: Params, speed_m_s: float,
     """
     if kind == "random":
         kind = "sines" if rng.random() < 0.5 else "lane_change"
-    v, k = max(speed_m_s, 1.0), passive_understeer_gradient_s2_per_m(params)
-    amplitude_deg = (params.steering.ratio * (params.vehicle.wheelbase_m + k * v * v)
-                     * max_lateral_accel_m_s2 / (v * v) * DEG_PER_RAD)
+    amplitude_deg = steady_steering_wheel_angle_deg(params, max(speed_m_s, 1.0),
+                                                    max_lateral_accel_m_s2)
     t = np.arange(0.0, duration_s + 2.0 + 0.5 * sample_s, sample_s)
     if kind == "sines":
         n = int(rng.integers(2, 4))

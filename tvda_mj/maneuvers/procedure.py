@@ -2,7 +2,8 @@
 
     tvda maneuver SCENARIO [--controllers none,tvda,esc,tvda_esc] [--quick] [--jobs N] ...
 
-reads the scenario's [maneuver] table (`standard` and its parameters), runs
+reads the scenario's [maneuver] table (`standard` and its keys, checked against the
+standard's key table: tvda_mj.config.maneuver_keys, `tvda params maneuver`), runs
 the standard's procedure (tvda_mj.maneuvers.standards) once per controller
 (params.control.yaw_controller; the mu-split launch adds traction control to
 the TVDa controllers), and writes
@@ -125,16 +126,18 @@ def run_maneuver(scenario: str | Path, controllers: tuple[str, ...], *, override
         maneuver.json's path, its content, and the exit code (0 the procedure ran).
 
     Raises:
-        ScenarioError: bad input (no or an unknown [maneuver] standard, a bad --set, a
+        ScenarioError: bad input (no or an unknown [maneuver] standard, a [maneuver] key
+            its standard does not read or a value out of its range, a bad --set, a
             scenario that does not validate, an output directory tvda did not write).
     """
     raw, origin = load_raw(scenario, list(overrides))
+    # the scenario itself, before any run (a [maneuver] table's keys included)
+    base = validate(raw, origin, tuple(overrides))
     table = raw.get("maneuver")
     standard = table.get("standard") if isinstance(table, dict) else None
     if standard not in STANDARDS:
         raise ScenarioError(f"{origin}: maneuver.standard = {standard!r}: must be one of "
                             + ", ".join(STANDARDS) + " (a [maneuver] table names the test)")
-    base = validate(raw, origin, tuple(overrides))  # the scenario itself, before any run
     for controller in controllers:
         try:
             validate(merged(raw, controller_changes(controller, standard, driveline)), origin)

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from tvda_mj.config.maneuver_keys import maneuver_settings
 from tvda_mj.config.scenario import validate
 from tvda_mj.run.sweep import ProcessExecutor
 from tvda_mj.sinks.csv_file import read_telemetry
@@ -79,14 +80,21 @@ def run_task(task: dict[str, Any]) -> dict[str, Any]:
 
 
 class ManeuverContext:
-    """What a procedure sees: the scenario (TOML dict), its [maneuver] table, the run
-    options, and `run_batch` to run variants of it for one controller."""
+    """What a procedure sees: the scenario (TOML dict), its [maneuver] table (`table` as
+    written, `settings` its standard's keys checked, defaults filled in: --quick's where
+    they differ, tvda_mj.config.maneuver_keys), the run options, and `run_batch` to run
+    variants of it for one controller.
+
+    Raises:
+        ParameterError: a [maneuver] table its standard's keys refuse.
+    """
 
     def __init__(self, raw: dict[str, Any], origin: str, out_dir: Path, *, controller: str,
                  jobs: int = 1, rerun: bool = False, kernel: str = "auto", quick: bool = False,
                  progress=None):
         self.raw, self.origin = raw, origin
         self.table: dict[str, Any] = dict(raw.get("maneuver", {}))
+        self.settings = maneuver_settings(self.table, quick)
         self.controller = controller
         self.out_dir = Path(out_dir)
         self.jobs, self.rerun, self.kernel, self.quick = jobs, rerun, kernel, quick

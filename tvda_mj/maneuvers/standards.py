@@ -1,8 +1,9 @@
 """The standard handling tests as procedures: the runs each needs and its metrics.
 
 Each procedure takes a ManeuverContext (the maneuver scenario, its [maneuver]
-table, one controller) and returns that controller's results: the metrics
-under the names the issue gives them, `passed` (True / False, or None where
+table's keys with their defaults - tvda_mj.config.maneuver_keys, one dataclass per
+standard with units, ranges and sources - and one controller) and returns that
+controller's results: the metrics under the names the issue gives them, `passed` (True / False, or None where
 the standard has no pass criterion), and `runs` (what each run was and where
 it is). The metric code is tvda_mj.maneuvers.metrics (and iso3888 for the lane
 change); what is ours is how the car is driven through each test:
@@ -30,7 +31,7 @@ import numpy as np
 
 from tvda_mj.config.params import DEG_PER_RAD, G_M_S2, KMH_PER_M_S, Params
 from tvda_mj.config.scenario import validate
-from tvda_mj.control.reference import passive_understeer_gradient_s2_per_m
+from tvda_mj.control.reference import steady_steering_wheel_angle_deg
 from tvda_mj.maneuvers import iso3888
 from tvda_mj.maneuvers import metrics as m
 from tvda_mj.maneuvers.runner import ManeuverContext, RunOutcome
@@ -42,13 +43,6 @@ TABLE_STEP_S = 0.005
 def _params(ctx: ManeuverContext) -> Params:
     raw = {k: v for k, v in ctx.raw.items() if k != "maneuver"}
     return validate(raw, ctx.origin).params
-
-
-def _bicycle_steering_wheel_deg(p: Params, speed_m_s: float, lateral_accel_m_s2: float) -> float:
-    """The steering-wheel angle the linear bicycle model needs for a steady a_y."""
-    k = passive_understeer_gradient_s2_per_m(p)
-    delta = (p.vehicle.wheelbase_m + k * speed_m_s ** 2) * lateral_accel_m_s2 / speed_m_s ** 2
-    return delta * DEG_PER_RAD * p.steering.ratio
 
 
 def _keep_speed(speed_kmh: float, duration_s: float, coast_from_s: float | None = None,
@@ -103,14 +97,14 @@ def step_steer(ctx: ManeuverContext) -> dict[str, Any]:
     The steering-wheel step (steering_rate_deg_s) starts at steer_start_s; its size is
     found for each controller: first from the linear bicycle model, then scaled by the
     a_y it gave (secant on the gain) until the steady a_y is within 2 %."""
-    t = ctx.table
+    t = ctx.settings
     p = _params(ctx)
-    speed_kmh = float(t.get("speed_kmh", 80.0))
-    target = float(t.get("lateral_accel_m_s2", 4.0))
-    start, rate = float(t.get("steer_start_s", 1.0)), float(t.get("steering_rate_deg_s", 400.0))
-    duration = start + float(t.get("settle_s", 4.0))
+    speed_kmh, target = t.speed_kmh, t.lateral_accel_m_s2
+    start, rate = t.steer_start_s, t.steering_rate_deg_s
+    duration = start + t.settle_s
     signs = (1.0,) if ctx.quick else (1.0, -1.0)
-    angle = {s: s * _bicycle_steering_wheel_deg(p, speed_kmh / KMH_PER_M_S, target) for s in signs}
+    angle = {s: s * steady_steering_wheel_angle_deg(p, speed_kmh / KMH_PER_M_S, target)
+             for s in signs}
     finals: dict[float, RunOutcome] = {}
     for iteration in range(4):
         todo = [s for s in signs if s not in finals]
@@ -157,13 +151,12 @@ def sine_with_dwell(ctx: ManeuverContext) -> dict[str, Any]:
     0.7 Hz sine with a 500 ms dwell at each amplitude of the series, both ways, the
     driver coasting from the start of steer. Quick: the first amplitude of at least 5 A
     and the last, to the left only."""
-    t = ctx.table
+    t = ctx.settings
     p = _params(ctx)
-    speed_kmh = float(t.get("speed_kmh", m.SWD_TEST_SPEED_KMH))
-    start = float(t.get("steer_start_s", 1.0))
+    speed_kmh, start = t.speed_kmh, t.steer_start_s
     # slowly increasing steer, 13.5 deg/s, to past 0.375 g (twice the bicycle's angle)
-    reach = 2.0 * _bicycle_steering_wheel_deg(p, speed_kmh / KMH_PER_M_S,
-                                              m.SIS_FIT_RANGE_G[1] * G_M_S2)
+    reach = 2.0 * steady_steering_wheel_angle_deg(p, speed_kmh / KMH_PER_M_S,
+                                                  m.SIS_FIT_RANGE_G[1] * G_M_S2)
     sis_s = reach / m.SIS_STEERING_RATE_DEG_S
     variants = []
     for s, name in ((1.0, "sis_left"), (-1.0, "sis_right")):
@@ -246,15 +239,11 @@ def steady_state_circle(ctx: ManeuverContext) -> dict[str, Any]:
     fit_max_lateral_accel_m_s2: the slope is the understeer gradient. The largest
     lateral acceleration is that of the last step the driver held the circle on
     (within path_tolerance_m)."""
-    t = ctx.table
+    t = ctx.settings
     p = _params(ctx)
-    radius = float(t.get("radius_m", 100.0))
-    step = float(t.get("step_m_s2", 1.0 if ctx.quick else 0.5))
-    top = float(t.get("max_lateral_accel_m_s2", 9.5))
-    first = float(t.get("first_lateral_accel_m_s2", 0.5))
-    transition, hold = float(t.get("transition_s", 2.0)), float(t.get("hold_s", 4.0))
-    fit_max = float(t.get("fit_max_lateral_accel_m_s2", m.ISO4138_MAX_LATERAL_ACCEL_M_S2))
-    tolerance = float(t.get("path_tolerance_m", 2.0))
+    radius, step, top = t.radius_m, t.step_m_s2, t.max_lateral_accel_m_s2
+    first, transition, hold = t.first_lateral_accel_m_s2, t.transition_s, t.hold_s
+    fit_max, tolerance = t.fit_max_lateral_accel_m_s2, t.path_tolerance_m
     levels = np.arange(first, top + 1e-9, step)
     speeds_kmh = np.sqrt(levels * radius) * KMH_PER_M_S
     table, windows, clock = [[0.0, float(speeds_kmh[0])]], [], 0.0
@@ -322,14 +311,11 @@ def double_lane_change(ctx: ManeuverContext) -> dict[str, Any]:
     the entry; the entry speed is raised from start_speed_kmh in step_kmh steps (jobs at
     a time) until a tyre leaves a lane. Metric: the highest speed passed below the first
     failure."""
-    t = ctx.table
+    t = ctx.settings
     p = _params(ctx)
     width = _vehicle_width_m(p)
     course = iso3888.dlc_course(width)
-    approach = float(t.get("approach_m", 40.0))
-    v = float(t.get("start_speed_kmh", 50.0))
-    step = float(t.get("step_kmh", 4.0 if ctx.quick else 2.0))
-    top = float(t.get("max_speed_kmh", 130.0))
+    approach, v, step, top = t.approach_m, t.start_speed_kmh, t.step_kmh, t.max_speed_kmh
     # the car starts at the origin, the course's entry `approach` ahead of it
     x_path, y_path = course.centre_line(before_m=approach + 20.0, after_m=60.0)
     x_path = x_path + approach
@@ -386,7 +372,7 @@ def mu_split_launch(ctx: ManeuverContext) -> dict[str, Any]:
     """The paper's mu-split launch (its [road] and main motor table), with the driver
     holding the lane: speed at 100 m, the largest lateral deviation and steering
     correction on the way there."""
-    distance = float(ctx.table.get("distance_m", 100.0))
+    distance = ctx.settings.distance_m
     (o,) = _all_ok(ctx.run_batch([("launch", {"driver": {"path": "straight"}})]))
     x = o["x_m"]
     reached = np.flatnonzero(x >= distance)
