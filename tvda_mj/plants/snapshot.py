@@ -8,9 +8,12 @@ stays valid whatever the simulation does next.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
+
+if TYPE_CHECKING:  # a recorder process reads snapshots without importing MuJoCo
+    import mujoco
 
 
 @dataclass(frozen=True)

@@ -4,7 +4,8 @@ Opening a recording costs mostly the import of the rerun package (0.3-0.6 s of P
 which holds the GIL), and sending the rows and the 3D scene ~0.05 ms a row.
 `ForkedRerunSink` hands that work to a recorder child (tvda_mj.sinks.recorder): the one
 `tvda run` prestarted at its very start, else one forked now (the process has numpy,
-MuJoCo and the model already). The child opens a RerunSink with the same arguments and
+MuJoCo and the model already). The child opens a RerunSink with the same arguments (the
+model as its SceneModel, all the 3D scene reads of it, so the child never imports MuJoCo) and
 makes on it the same calls, in the same order, as the run would have made on a
 RerunSink of its own: the recording's content is the same.
 
@@ -31,6 +32,7 @@ import numpy as np
 
 from tvda_mj.plants.snapshot import PoseSnapshot
 from tvda_mj.sinks.recorder import REGION_BYTES, RecorderProcess, can_fork, take_prestarted
+from tvda_mj.sinks.scene_model import SceneModel
 from tvda_mj.sinks.slot_ring import SlotRing, snapshot_shapes
 
 __all__ = ["ForkedRerunSink", "RecordingOpenError", "can_fork"]
@@ -59,6 +61,8 @@ class ForkedRerunSink:
         self.wants_snapshots = kwargs.get("model") is not None
         self._process = take_prestarted() or RecorderProcess()
         self._pid = self._process.pid
+        if kwargs.get("model") is not None:  # what the scene reads: the child needs no MuJoCo
+            kwargs = {**kwargs, "model": SceneModel.of(kwargs["model"])}
         arguments = pickle.dumps((path, list(columns), kwargs), protocol=pickle.HIGHEST_PROTOCOL)
         self._ring_offset = -(-len(arguments) // 64) * 64
         if self._ring_offset >= REGION_BYTES // 2:

@@ -38,14 +38,18 @@ from __future__ import annotations
 
 import re
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
 import rerun as rr
 
 from tvda_mj.sinks.names import TIMELINE
 from tvda_mj.plants.snapshot import PoseSnapshot
+from tvda_mj.sinks.scene_model import SceneModel
+
+if TYPE_CHECKING:
+    import mujoco
 
 ROOT = "scene"
 
@@ -69,18 +73,11 @@ def entity_name(name: str, fallback: str = "unnamed") -> str:
     return safe or fallback
 
 
-def spinning_bodies(model: mujoco.MjModel) -> list[int]:
+def spinning_bodies(model: mujoco.MjModel | SceneModel) -> list[int]:
     """Ids of the bodies with exactly one joint that is an unlimited hinge (the
     spinning members: axle gears and shafts, wheels, rig loads; a steering
     knuckle's hinge is limited and is not one)."""
-    out = []
-    for b in range(1, model.nbody):
-        if model.body_jntnum[b] != 1:
-            continue
-        j = model.body_jntadr[b]
-        if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE and not model.jnt_limited[j]:
-            out.append(b)
-    return out
+    return list(SceneModel.of(model).spinning)
 
 
 # ------------------------------------------------------------------ quaternions (w x y z)
@@ -115,7 +112,8 @@ class SceneLogger:
     """Logs a MuJoCo model's visual geometry once and its body poses over time to Rerun.
 
     Args:
-        model: the compiled model (plant.model).
+        model: the compiled model (plant.model), or its SceneModel (all that is read of it:
+            the recorder process gets only that and needs no MuJoCo).
         rec: the recording to log into (RerunSink.rec, so scene and telemetry share it).
         spin_slowdown: divide the displayed spin angle of the spinning bodies by this (>= 1
             sensible; 1 shows the true angle).
@@ -130,13 +128,14 @@ class SceneLogger:
         ValueError: for a name in `bodies` the model does not have.
     """
 
-    def __init__(self, model: mujoco.MjModel, rec: rr.RecordingStream, *,
+    def __init__(self, model: mujoco.MjModel | SceneModel, rec: rr.RecordingStream, *,
                  spin_slowdown: float = 1.0, bodies: list[str] | None = None,
                  path_body: str | None = "chassis", path_period_s: float = 0.25,
                  chunk_rows: int = 1000, spin_markers: bool = True):
         if not spin_slowdown > 0:
             raise ValueError(f"spin_slowdown = {spin_slowdown!r}: must be > 0")
-        self.model, self.rec = model, rec
+        self.model = model = SceneModel.of(model)
+        self.rec = rec
         self.spin_slowdown = float(spin_slowdown)
         self.spin_markers = spin_markers
         self.chunk_rows = int(chunk_rows)
@@ -147,7 +146,7 @@ class SceneLogger:
         else:
             ids = []
             for name in bodies:
-                b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+                b = model.body_id(name)
                 if b < 0:
                     raise ValueError(f"bodies: the model has no body {name!r}")
                 ids.append(b)
@@ -156,16 +155,16 @@ class SceneLogger:
         self._show_world = 0 in ids or bodies is None
         paths, used = {}, set()
         for b in range(model.nbody):
-            seg = entity_name(model.body(b).name, f"body_{b}")
+            seg = entity_name(model.body_names[b], f"body_{b}")
             while seg in used:
                 seg += f"_{b}"
             used.add(seg)
             paths[b] = f"{ROOT}/{seg}"
         self._path_of = paths
-        self.body_paths = {model.body(b).name: paths[b] for b in self._logged}
+        self.body_paths = {model.body_names[b]: paths[b] for b in self._logged}
         """MuJoCo body name -> entity path of its pose."""
 
-        spin = set(spinning_bodies(model))
+        spin = set(model.spinning)
         self.spinning = sorted(spin)
         # Track the logged bodies and every spinning ancestor (their slow-down moves the subtree).
         tracked = set(self._logged)
@@ -187,7 +186,7 @@ class SceneLogger:
 
         self._path_body = None
         if path_body is not None:
-            pb = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, path_body)
+            pb = model.body_id(path_body)
             self._path_body = pb if pb >= 0 else None
         self._path_points: list[np.ndarray] = []
         self._path_next_t = -np.inf
@@ -213,8 +212,7 @@ class SceneLogger:
         for g in range(m.ngeom):
             if m.geom_group[g] not in GROUPS or self._rgba(g)[3] <= 0.0:
                 continue
-            if m.geom_type[g] in (mujoco.mjtGeom.mjGEOM_PLANE, mujoco.mjtGeom.mjGEOM_HFIELD,
-                                  mujoco.mjtGeom.mjGEOM_SDF):
+            if m.geom_kind[g] in ("plane", "hfield", "sdf"):
                 continue  # the road plane: the 3D view's line grid stands in for it
             out.append(g)
         return out
@@ -227,24 +225,23 @@ class SceneLogger:
     def _shape(self, g: int, rgba: np.ndarray):
         """The geom as a Rerun archetype centred at its own frame's origin, or None."""
         m = self.model
-        t, size = m.geom_type[g], m.geom_size[g]
+        t, size = m.geom_kind[g], m.geom_size[g]
         fill = rr.components.FillMode.Solid if rgba[3] >= 1.0 else \
             rr.components.FillMode.TransparentFillMajorWireframe
         color = [rgba]
-        G = mujoco.mjtGeom
-        if t == G.mjGEOM_BOX:
+        if t == "box":
             return rr.Boxes3D(half_sizes=[size], colors=color, fill_mode=fill)
-        if t == G.mjGEOM_CYLINDER:
+        if t == "cylinder":
             return rr.Cylinders3D(lengths=[2 * size[1]], radii=[size[0]], colors=color,
                                   fill_mode=fill)
-        if t == G.mjGEOM_SPHERE:
+        if t == "sphere":
             return rr.Ellipsoids3D(half_sizes=[[size[0]] * 3], colors=color, fill_mode=fill)
-        if t == G.mjGEOM_ELLIPSOID:
+        if t == "ellipsoid":
             return rr.Ellipsoids3D(half_sizes=[size], colors=color, fill_mode=fill)
-        if t == G.mjGEOM_CAPSULE:
+        if t == "capsule":
             return rr.Capsules3D(lengths=[2 * size[1]], radii=[size[0]],
                                  translations=[[0, 0, -size[1]]], colors=color, fill_mode=fill)
-        if t == G.mjGEOM_MESH:
+        if t == "mesh":
             mesh = m.geom_dataid[g]
             v0, nv = m.mesh_vertadr[mesh], m.mesh_vertnum[mesh]
             f0, nf = m.mesh_faceadr[mesh], m.mesh_facenum[mesh]
@@ -268,14 +265,14 @@ class SceneLogger:
             shape = self._shape(g, rgba)
             if shape is None:
                 continue
-            seg = entity_name(m.geom(g).name, f"geom_{g}")
+            seg = entity_name(m.geom_names[g], f"geom_{g}")
             path = f"{self._path_of[b]}/{seg}"
             while path in used:
                 path += f"_{g}"
             used.add(path)
             frame = rr.Transform3D(translation=m.geom_pos[g], quaternion=_xyzw(m.geom_quat[g]))
             rec.log(path, frame, shape, static=True)
-            if self.spin_markers and b in spin and m.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER:
+            if self.spin_markers and b in spin and m.geom_kind[g] == "cylinder":
                 r, h = m.geom_size[g][:2]
                 rec.log(f"{path}_spin_marker", frame,
                         rr.Boxes3D(centers=[[0.5 * r, 0.0, 0.0]],
@@ -381,7 +378,7 @@ class SceneLogger:
         frame = _qmul(parent, np.broadcast_to(m.body_quat[b], parent.shape))
         rel = _qmul(_qconj(frame), self._quat[:n, self._slot[b]])
         measured = 2.0 * np.arctan2(rel[:, 1:] @ m.jnt_axis[j], rel[:, 0])
-        hint = self._q[:n, col] - m.qpos0[m.jnt_qposadr[j]] - self._qd[:n, col] * m.opt.timestep
+        hint = self._q[:n, col] - m.qpos0[m.jnt_qposadr[j]] - self._qd[:n, col] * m.timestep
         return measured + 2.0 * np.pi * np.round((hint - measured) / (2.0 * np.pi))
 
     def _flush_poses(self) -> None:
