@@ -26,11 +26,21 @@ def test_run_benchmark_reports_positive_figures_under_the_documented_keys():
     process = dict(result["process"])
     assert set(process) == {"command", "repeats", "steps", "bare_physics_s", "recording_s",
                             "no_rrd_s", "loop_s", "whole_run_ms", "recording_ratio",
-                            "no_rrd_ratio", "loop_ratio"}
+                            "no_rrd_ratio", "loop_ratio", "loop_no_rrd_s", "loop_no_rrd_ratio",
+                            "fastest_s", "fastest_ratio", "floor_s", "floor_ratio"}
     assert process["bare_physics_s"] == result["vehicle"]["bare_step_us"] * 1e-6 * process["steps"]
     for key in ("recording", "no_rrd", "loop"):
         assert process[f"{key}_ratio"] == process[f"{key}_s"] / process["bare_physics_s"]
     assert process["loop_s"] < process["recording_s"]  # the process holds the run() call
+    assert process["loop_no_rrd_s"] < process["no_rrd_s"]
+    assert process["fastest_s"] == {"recording": process["recording_s"],  # one repeat
+                                    "no_rrd": process["no_rrd_s"]}
+    floors = process["floor_s"]
+    assert set(floors) == {"python", "import_mujoco", "import_mujoco_rerun"}
+    assert all(v > 0 for v in floors.values())
+    for key in ("fastest", "floor"):
+        assert process[f"{key}_ratio"] == {k: v / process["bare_physics_s"]
+                                           for k, v in process[f"{key}_s"].items()}
     assert set(result["targets"]) == {"env_step_ratio", "vehicle_step_ratio",
                                       "vehicle_real_time_factor", "process_recording_ratio",
                                       "process_no_rrd_ratio", "process_loop_ratio"}

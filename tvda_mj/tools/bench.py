@@ -43,7 +43,12 @@ For the bench rig (scenarios/torque_split.toml) and the car
   recording.rrd), `no_rrd_s` (`--no-rrd`), `loop_s` (summary.json wall_s of the
   recording runs: the run() call without Python's start-up and imports), each
   also as a ratio to the bare physics, and the median recording run's
-  `whole_run_ms`.
+  `whole_run_ms`; beside them `loop_no_rrd_s` (wall_s of the --no-rrd runs),
+  `fastest_s` (the fastest process of each kind: other load only adds time, as
+  for the yardstick) and `floor_s`, the median wall time of the least a process
+  can do (FLOOR_COMMANDS: start Python; import MuJoCo and numpy, which every
+  `tvda run` needs; import Rerun as well, which its recorder needs), each with
+  its ratio to the bare physics: what no change of tvda's own can go below.
 
 The targets are benchmarks, not tests. On a machine shared with other work the
 absolute figures move; the ratios, taken within one bench run, move less.
@@ -173,38 +178,62 @@ def tvda_command() -> list[str]:
     return [str(script)] if script.is_file() else [sys.executable, "-m", "tvda_mj"]
 
 
+FLOOR_COMMANDS = {
+    "python": "pass",
+    "import_mujoco": "import mujoco",
+    "import_mujoco_rerun": "import mujoco, rerun",
+}
+"""The least a process can do (python -c ...): start Python; import what every `tvda run`
+needs (numpy comes with MuJoCo); import as well what writing a recording needs (in the
+recorder process, beside the run's)."""
+
+
+def _timed_process(command: list[str], env: dict[str, str] | None = None) -> float:
+    """Wall time of one process, s (its output discarded; a failure raised)."""
+    t0 = time.perf_counter()
+    proc = subprocess.run(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                          env=env)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise RuntimeError(f"benchmark process {' '.join(command)} ended with "
+                           f"{proc.returncode}: {proc.stderr.strip()[-300:]}")
+    return wall
+
+
 def _process_times(scenario: Scenario, repeats: int) -> dict[str, Any]:
     """Median wall times of whole `tvda run` processes of the car's scenario (SCENARIOS), with
-    and without the recording (interleaved), and the recording runs' summary wall_s and the
-    breakdown of the median one."""
+    and without the recording, and of the floor processes (FLOOR_COMMANDS), all interleaved;
+    the fastest of each `tvda run`; the recording runs' summary wall_s (and the breakdown of
+    the median one) and the --no-rrd runs' wall_s."""
     command = tvda_command() + ["run", str(SCENARIO_DIR / SCENARIOS["vehicle"]), "--force",
                                 "--no-progress"]
+    env = dict(os.environ, MUJOCO_GL="disable")  # as a tvda run imports MuJoCo
     walls: dict[str, list[float]] = {"recording": [], "no_rrd": []}
-    loops, breakdowns = [], []
+    floors: dict[str, list[float]] = {name: [] for name in FLOOR_COMMANDS}
+    loops: dict[str, list[float]] = {"recording": [], "no_rrd": []}
+    breakdowns = []
     with tempfile.TemporaryDirectory(prefix="tvda_bench_process_") as tmp:
         for _ in range(repeats):
+            for name, code in FLOOR_COMMANDS.items():
+                floors[name].append(_timed_process([sys.executable, "-c", code], env))
             for mode, extra in (("recording", []), ("no_rrd", ["--no-rrd"])):
                 out = Path(tmp) / mode
-                t0 = time.perf_counter()
-                proc = subprocess.run(command + ["--out", str(out)] + extra,
-                                      stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                                      text=True)
-                walls[mode].append(time.perf_counter() - t0)
-                if proc.returncode != 0:
-                    raise RuntimeError(f"benchmark process {' '.join(command)} ended with "
-                                       f"{proc.returncode}: {proc.stderr.strip()[-300:]}")
+                walls[mode].append(_timed_process(command + ["--out", str(out)] + extra))
+                summary = json.loads((out / scenario.name / "summary.json").read_text())
+                loops[mode].append(summary["wall_s"])
                 if mode == "recording":
-                    summary = json.loads((out / scenario.name / "summary.json").read_text())
-                    loops.append(summary["wall_s"])
                     breakdowns.append({k: 1e3 * v for k, v in
                                        summary["wall_breakdown_s"].items()})
-    middle = sorted(range(len(loops)), key=loops.__getitem__)[len(loops) // 2]
+    middle = sorted(range(repeats), key=loops["recording"].__getitem__)[repeats // 2]
     return {"command": " ".join([Path(command[0]).name, *command[1:-2]]).replace(
                 str(SCENARIO_DIR) + os.sep, ""),
             "repeats": repeats,
             "recording_s": statistics.median(walls["recording"]),
             "no_rrd_s": statistics.median(walls["no_rrd"]),
-            "loop_s": loops[middle], "whole_run_ms": breakdowns[middle]}
+            "loop_s": loops["recording"][middle], "whole_run_ms": breakdowns[middle],
+            "loop_no_rrd_s": statistics.median(loops["no_rrd"]),
+            "fastest_s": {mode: min(v) for mode, v in walls.items()},
+            "floor_s": {name: statistics.median(v) for name, v in floors.items()}}
 
 
 def _env_step_times_us(repeats: int, episode_s: float = 4.0) -> tuple[float, float]:
@@ -288,7 +317,10 @@ def run_benchmark(steps: int = 5000, repeats: int = 7, run_repeats: int = 3,
     process.update(steps=car.n_steps, bare_physics_s=bare_physics_s,
                    recording_ratio=process["recording_s"] / bare_physics_s,
                    no_rrd_ratio=process["no_rrd_s"] / bare_physics_s,
-                   loop_ratio=process["loop_s"] / bare_physics_s)
+                   loop_ratio=process["loop_s"] / bare_physics_s,
+                   loop_no_rrd_ratio=process["loop_no_rrd_s"] / bare_physics_s,
+                   fastest_ratio={k: v / bare_physics_s for k, v in process["fastest_s"].items()},
+                   floor_ratio={k: v / bare_physics_s for k, v in process["floor_s"].items()})
     result["process"] = process
     stem = Path(SCENARIOS["vehicle"]).stem
     result["targets"] = {
@@ -344,6 +376,13 @@ def format_benchmark(result: dict) -> str:
     lines.append(f"  with recording {p['recording_s']:.2f} s ({p['recording_ratio']:.2f} x), "
                  f"--no-rrd {p['no_rrd_s']:.2f} s ({p['no_rrd_ratio']:.2f} x), run() alone "
                  f"{p['loop_s']:.2f} s ({p['loop_ratio']:.2f} x)")
+    lines.append(f"  fastest: with recording {p['fastest_s']['recording']:.2f} s "
+                 f"({p['fastest_ratio']['recording']:.2f} x), --no-rrd "
+                 f"{p['fastest_s']['no_rrd']:.2f} s ({p['fastest_ratio']['no_rrd']:.2f} x); "
+                 f"run() of --no-rrd {p['loop_no_rrd_s']:.2f} s ({p['loop_no_rrd_ratio']:.2f} x)")
+    floors = ", ".join(f"{name} ({FLOOR_COMMANDS[name]}) {v:.2f} s ({p['floor_ratio'][name]:.2f} x)"
+                       for name, v in p["floor_s"].items())
+    lines.append(f"  floors, python -c: {floors}")
     parts = ", ".join(f"{k} {v:.0f}" for k, v in p["whole_run_ms"].items())
     lines.append(f"  its run(), ms: {parts}")
     lines.append("targets")
