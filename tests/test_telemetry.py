@@ -208,7 +208,7 @@ def test_a_failure_before_the_steps_reaps_the_forked_recorder(tmp_path, monkeypa
     class Recorded(ForkedRerunSink):  # fails in the child before any Rerun call
         def __init__(self, path, columns, **kwargs):
             super().__init__(path, columns, **kwargs, no_such_argument=1)
-            forked.append(self._pid)
+            forked.append(self._process.pid)
 
     def unwritable(path, columns):
         raise OSError("disk full")

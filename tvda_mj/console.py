@@ -1,15 +1,21 @@
-"""The `tvda` console script (and `python -m tvda_mj`): tvda_mj.cli, after one thing.
+"""The `tvda` console script (and `python -m tvda_mj`): writer processes, then tvda_mj.cli.
 
-A `tvda run` that writes recording.rrd starts its recorder process first, before this
-process imports numpy, MuJoCo or the rest of tvda (tvda_mj.sinks.recorder.prestart):
-the recorder's own import of Rerun then runs beside them on the second core. The
-arguments are only glanced at here; tvda_mj.cli parses them, and a run that does not
-record after all (or bad input) leaves the recorder unused: it is stopped at exit.
+A `tvda run` starts its writer processes first, once this process has imported numpy
+(which all of them need: forked, the children share it) and before MuJoCo and the rest
+of tvda (tvda_mj.sinks.recorder.prestart): one for telemetry.csv and, when the run
+writes recording.rrd, one for that, whose import of Rerun then runs beside this
+process's imports, model build and steps on the second core. The arguments are only glanced at here
+(`writer_roles`); tvda_mj.cli parses them, and a child that the run does not use after
+all (bad input, say) is stopped at exit.
 
 When `tvda run` is done (its outputs written and closed, its stdout and stderr flushed,
 the atexit handlers run), the process ends at once (`os._exit`) instead of having
-Python free every object and module one by one: 40-100 ms of a run of a few tenths of a
-second, for nothing a user sees.
+Python free every object and module one by one. This skips what only an interpreter's
+own shutdown does: joining non-daemon threads (tvda run starts none), profilers and
+tracers that write at exit (so under `sys.setprofile` / `sys.settrace`, e.g.
+`python -m cProfile -m tvda_mj run ...`, the process ends the usual way), and Python's
+exit code 120 for a stdout that cannot be flushed at exit (a failed flush here is
+ignored: the run's outputs are its files).
 """
 
 from __future__ import annotations
@@ -18,21 +24,25 @@ import atexit
 import os
 import sys
 
-_NOT_RECORDING = ("--no-rrd", "--spawn", "--connect", "--help")
+_NOT_RECORDING = ("--no-rrd", "--spawn", "--connect")
 """`tvda run` options under which the run writes no recording file of its own (a live
-viewer is opened in place) or does not run."""
+viewer is opened in place)."""
 
 
-def records(argv: list[str]) -> bool:
-    """Whether these arguments look like a `tvda run` writing recording.rrd (a guess: an
-    option abbreviated to 4 characters or more, as argparse allows, counts too)."""
+def writer_roles(argv: list[str]) -> tuple[str, ...]:
+    """The writer processes these arguments look like they need (tvda_mj.sinks.recorder
+    ROLES): ("csv", "rrd") for a `tvda run` writing recording.rrd, ("csv",) for one that
+    does not, () for anything else or help. A guess: an option abbreviated to 4
+    characters or more, as argparse allows, counts; a wrong guess only costs a child
+    that is stopped unused, or a fork when the sink opens."""
     if argv[:1] != ["run"]:
-        return False
-    for arg in argv[1:]:
-        name = arg.split("=", 1)[0]
-        if name == "-h" or (len(name) >= 4 and any(o.startswith(name) for o in _NOT_RECORDING)):
-            return False
-    return True
+        return ()
+    names = [arg.split("=", 1)[0] for arg in argv[1:]]
+    if any(n == "-h" or (len(n) >= 3 and "--help".startswith(n)) for n in names):
+        return ()
+    if any(len(n) >= 4 and o.startswith(n) for n in names for o in _NOT_RECORDING):
+        return ("csv",)
+    return ("csv", "rrd")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -40,14 +50,16 @@ def main(argv: list[str] | None = None) -> int:
     process's program: a `tvda run` then ends the process itself when done)."""
     program = argv is None
     argv = sys.argv[1:] if argv is None else argv
-    if records(argv):
+    if roles := writer_roles(argv):
+        import numpy  # noqa: F401 - imported once, for this process and its writers
+
         from tvda_mj.sinks.recorder import prestart
 
-        prestart()
+        prestart(roles)
     from tvda_mj.cli import main as cli_main
 
     code = cli_main(argv)
-    if program and argv[:1] == ["run"]:
+    if program and argv[:1] == ["run"] and sys.getprofile() is None and sys.gettrace() is None:
         _exit_now(code)
     return code
 

@@ -12,12 +12,14 @@ flushed and summary.json says what happened.
 
 Speed as a user sees it: MuJoCo is imported without its OpenGL probing (nothing
 renders here). With RunOptions.recorder_process (`tvda run`: one run a process)
-Rerun is never imported by the run's own process: recording.rrd is written by a
-recorder process (tvda_mj.sinks.recording_process; in place where a fork is not
-safe), the one the console script started before its own imports
-(tvda_mj.console), else one forked before the steps start, so that its import
-and its encoding run beside the simulation. A recording that cannot open stops
-the run as soon as the recorder says so. A process that makes many runs (sweep and maneuver workers, the
+the run's files are written by writer processes (tvda_mj.sinks.recorder) that the
+console script started before its heavy imports (tvda_mj.console): telemetry.csv by
+one (ForkedCsvSink: its formatting then does not hold this process's GIL, which
+slowed the steps by up to a quarter), recording.rrd by another (ForkedRerunSink;
+forked before the steps where none was prestarted, in place where a fork is not
+safe), so that Rerun is never imported here and its import and encoding run beside
+the simulation. A recording that cannot open stops the run as soon as its writer
+says so. A process that makes many runs (sweep and maneuver workers, the
 bench, the environment) opens the recording in place and imports Rerun once.
 summary.json's wall_s is the whole run() call, split by wall_breakdown_s into
 exclusive parts that add up to it (WALL_PARTS).
@@ -48,8 +50,10 @@ from tvda_mj.config.scenario import Scenario, ScenarioError, layout_kind  # noqa
 from tvda_mj.config.error_text import first_line  # noqa: E402
 from tvda_mj.run.rundir import prepare_run_dir, write_json_atomic  # noqa: F401,E402 - API
 from tvda_mj.sinks.csv_file import CsvSink  # noqa: E402
+from tvda_mj.sinks.csv_process import ForkedCsvSink  # noqa: E402
 from tvda_mj.sinks.names import SPIN_SLOWDOWN  # noqa: E402
 from tvda_mj.sinks.recording import RerunSink  # noqa: E402
+from tvda_mj.sinks.recorder import prestarted  # noqa: E402
 from tvda_mj.sinks.recording_process import (ForkedRerunSink, RecordingOpenError,  # noqa: E402
                                              can_fork)
 
@@ -118,9 +122,9 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
         kwargs = dict(recording_name=scenario.name, spawn=options.spawn,
                       connect_url=options.connect_url, model=plant.model,
                       kind=layout_kind(scenario), spin_slowdown=options.spin_slowdown)
-        try:  # a file only: in a forked recorder (before any thread starts), beside the steps
+        try:  # a file only: in a writer process (before any thread starts), beside the steps
             if (not options.recorder_process or options.spawn or options.connect_url
-                    or not can_fork()):
+                    or not (can_fork() or prestarted("rrd"))):
                 rerun_sink = RerunSink(path, columns, **kwargs)  # a bad URL fails here
             else:
                 rerun_sink = ForkedRerunSink(path, columns, **kwargs)
@@ -131,7 +135,8 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
         if rerun_sink.wants_snapshots:
             observers.append(rerun_sink)
     try:  # the recorder child is running: a failure before the loop closes and reaps it
-        sinks.insert(0, CsvSink(run_dir / "telemetry.csv", columns))  # first, as always
+        csv_sink = ForkedCsvSink if options.recorder_process and prestarted("csv") else CsvSink
+        sinks.insert(0, csv_sink(run_dir / "telemetry.csv", columns))  # first, as always
         data = plant.data
         dt, n_steps, every = scenario.timestep_s, scenario.n_steps, scenario.log_every_steps
         checkpoint_steps = {min(n_steps, round(t / dt)) for t in scenario.summary_times_s}
@@ -263,12 +268,12 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
 
 WALL_PARTS = {
     "build": "the model and the plant (make_plant, controllers)",
-    "open": "the run directory, params.json and the sinks (a recording file: the fork of "
-            "its recorder process, which opens it beside the steps)",
+    "open": "the run directory, params.json and the sinks (a file written by a writer "
+            "process: its arguments handed over, or its fork where none was prestarted)",
     "steps": "inside the plant's steps (MuJoCo, the compiled or Python step, controls)",
     "logging": "rows read, checkpoints, rows and snapshots handed to the sinks",
     "close": "the progress line ended, the sinks flushed and closed (waiting for the "
-             "recorder process to finish the recording)",
+             "writer processes to finish their files)",
     "other": "the rest: the loop's own bookkeeping (chunk planning, checks, progress)",
 }
 """summary.json wall_breakdown_s: exclusive parts of wall_s (they add up to it), in s."""

@@ -1,19 +1,24 @@
-"""The recorder process: a forked child that writes recording.rrd while the run steps.
+"""Writer processes: forked children that write a run's files while the run steps.
 
-This module is light on purpose (the standard library only): the `tvda` console script
-imports it before numpy, MuJoCo or the rest of tvda_mj, so that `prestart` can fork the
-recorder at the very start of a `tvda run` that records. The child then imports Rerun,
-MuJoCo and the scene code (0.4-0.6 s of Python) on the second core while the parent
-imports, builds the model and steps; tvda_mj.sinks.recording_process.ForkedRerunSink
-takes it when the run opens its recording (or forks one then, where none was
-prestarted). An unused prestarted child is killed at exit: it has opened nothing.
+A `tvda run` hands its telemetry to two children of its own: one writes telemetry.csv
+(ROLES "csv": formatting every value as repr() writes it costs ~40 us a row of the car;
+a thread of the run's process doing it holds the GIL long enough to slow the steps by a
+quarter), one writes recording.rrd ("rrd": the import of Rerun alone is 0.4-0.6 s of
+Python). This module is light on purpose (the standard library only): the `tvda`
+console script imports it before MuJoCo or the rest of tvda_mj (numpy only, which the
+children then share), so that `prestart` forks the children at the start of the
+process; each imports what else it needs (Rerun and the scene code) on the second core
+while the parent imports, builds the model and steps. tvda_mj.sinks.forked_sink.ForkedSink takes a prestarted
+child when the run opens its sink (the recorder: or forks one then). A child left unused
+(bad input, --no-rrd after all) is killed at exit: it has opened nothing.
 
-What the two processes share, made before the fork:
+What a child shares with its parent, made before the fork:
 - a region of anonymous shared memory (REGION_BYTES; pages cost memory only once they
-  are touched): the RerunSink's arguments, then the ring of telemetry slots;
+  are touched): the sink's arguments, then the ring of telemetry slots
+  (tvda_mj.sinks.slot_ring);
 - a socket pair (Channel): small messages both ways, each a pickled tuple behind its
-  8-byte length (parent -> child: "open", "layout", "filled"; child -> parent: "opened",
-  "consumed", "error", "closed"); end of file means the other side is done.
+  8-byte length (parent -> child: "open", "layout", "filled"; child -> parent:
+  "consumed", "error"); end of file means the other side is done.
 """
 
 from __future__ import annotations
@@ -29,8 +34,12 @@ import threading
 from typing import Any
 
 REGION_BYTES = 64 << 20
-"""Shared memory of one recorder, in bytes: the open message (the pickled model, ~1 MB
-for the car) and the ring of slots after it (~20 000 slots of the car's rows and poses)."""
+"""Shared memory of one child, in bytes: the open message (the recorder's: the pickled
+scene model, ~0.5 MB for the car) and the ring of slots after it (~20 000 slots of the
+car's rows and poses)."""
+
+ROLES = ("csv", "rrd")
+"""What a child writes: telemetry.csv, recording.rrd."""
 
 _LENGTH_BYTES = 8
 
@@ -109,21 +118,35 @@ class Channel:
             pass
 
 
-class RecorderProcess:
-    """The parent's handle on a forked recorder child: its pid, the shared region and the
-    channel to it. The child runs `_record`."""
+class WriterProcess:
+    """The parent's handle on a forked writer child: its role (ROLES), pid, the shared
+    region and the channel to it. The child runs `_serve`."""
 
-    def __init__(self) -> None:
+    def __init__(self, role: str) -> None:
+        if role not in ROLES:
+            raise ValueError(f"role {role!r}: one of {ROLES}")
+        self.role = role
         self.region = mmap.mmap(-1, REGION_BYTES, flags=mmap.MAP_SHARED)
         parent_sock, child_sock = socket.socketpair()
         pid = os.fork()
         if pid == 0:  # the child: never returns
             parent_sock.close()
-            _child(Channel(child_sock), self.region)
+            _child(role, Channel(child_sock), self.region)
         child_sock.close()
         self.pid = pid
         self.channel = Channel(parent_sock)
         self._exit_code: int | None = None
+
+    def alive(self) -> bool:
+        """Whether the child is still running (one that has ended is reaped)."""
+        if self._exit_code is not None:
+            return False
+        pid, status = os.waitpid(self.pid, os.WNOHANG)
+        if pid == 0:
+            return True
+        self._exit_code = os.waitstatus_to_exitcode(status)
+        self.channel.sock.close()
+        return False
 
     def wait(self) -> int:
         """Reap the child (once); its exit code."""
@@ -134,7 +157,8 @@ class RecorderProcess:
         return self._exit_code
 
     def kill(self) -> None:
-        """Stop a child that has not been given a recording, and reap it."""
+        """Stop the child at once (one that has not been given a file, or one that must not
+        write it after all), and reap it."""
         if self._exit_code is None:
             try:
                 os.kill(self.pid, signal.SIGKILL)
@@ -143,67 +167,83 @@ class RecorderProcess:
             self.wait()
 
 
-_prestarted: RecorderProcess | None = None
+_prestarted: dict[str, WriterProcess] = {}
 
 
-def prestart() -> None:
-    """Fork the recorder now, before this process imports anything heavy (the console
-    script calls this first for a `tvda run` that will record). Does nothing where a fork
-    is not safe (can_fork)."""
-    global _prestarted
-    if _prestarted is None and can_fork():
-        _prestarted = RecorderProcess()
-        atexit.register(_kill_unused)
+def prestart(roles: tuple[str, ...]) -> None:
+    """Fork a child of each role now, before this process imports anything heavy (the
+    console script calls this first for a `tvda run`). Does nothing where a fork is not
+    safe (can_fork)."""
+    for role in roles:
+        if role not in _prestarted and can_fork():
+            if not _prestarted:
+                atexit.register(_kill_unused)
+            _prestarted[role] = WriterProcess(role)
 
 
-def take_prestarted() -> RecorderProcess | None:
-    """The prestarted recorder, handed over once (None if there is none)."""
-    global _prestarted
-    process, _prestarted = _prestarted, None
-    return process
+def prestarted(role: str) -> bool:
+    """Whether a child of this role was prestarted and not taken yet."""
+    return role in _prestarted
+
+
+def take_prestarted(role: str) -> WriterProcess | None:
+    """The prestarted child of this role, handed over once, if it is still running (one
+    that has died is reaped: the caller makes do without it)."""
+    process = _prestarted.pop(role, None)
+    return process if process is not None and process.alive() else None
 
 
 def _kill_unused() -> None:
-    if _prestarted is not None:
-        _prestarted.kill()
+    for process in _prestarted.values():
+        process.kill()
+    _prestarted.clear()
 
 
-def _child(channel: Channel, region: mmap.mmap) -> None:
-    """The recorder process: never returns (os._exit, so that no atexit handler and no
+def _child(role: str, channel: Channel, region: mmap.mmap) -> None:
+    """The writer process: never returns (os._exit, so that no atexit handler and no
     flush of the parent's inherited buffers runs here)."""
     code = 1
     try:
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group:
         signal.signal(signal.SIGTERM, signal.SIG_IGN)  # the parent decides when to stop
-        code = _record(channel, region)
+        code = _serve(role, channel, region)
     except BaseException:  # noqa: BLE001 - the parent sees the exit code
         code = 1
     finally:
         os._exit(code)
 
 
-def _record(channel: Channel, region: mmap.mmap) -> int:
-    """Import what a recording needs, wait for the RerunSink's arguments ("open", their
-    pickled size in the region), open it, then replay the slots the parent reports
-    "filled" (after their "layout") and answer how many are "consumed"; at end of file
-    close the recording. Failures go to the parent as ("error", stage, reason)."""
-    os.environ.setdefault("MUJOCO_GL", "disable")  # before mujoco: no OpenGL probing
-    from tvda_mj.config.error_text import first_line
-    from tvda_mj.sinks import layouts, scene  # noqa: F401 - imported now, beside the parent
-    from tvda_mj.sinks.recording import RerunSink
-    from tvda_mj.sinks.slot_ring import SlotRing
+def _serve(role: str, channel: Channel, region: mmap.mmap) -> int:
+    """Import what the role needs (beside the parent), wait for the sink's arguments
+    ("open": their pickled size in the region and where the ring starts), open the sink,
+    then replay the slots the parent reports "filled" (after their "layout") and answer
+    how many are "consumed"; at end of file close the sink. Failures go to the parent as
+    ("error", stage, reason), stage "open", "write" or "close"."""
+    os.environ.setdefault("MUJOCO_GL", "disable")  # in case anything imports MuJoCo
+    stage = "open"
+    try:
+        from tvda_mj.config.error_text import first_line
+        from tvda_mj.sinks.slot_ring import SlotRing
 
+        if role == "rrd":
+            from tvda_mj.sinks import layouts, scene  # noqa: F401 - imported now
+            from tvda_mj.sinks.recording import RerunSink as open_sink
+        else:
+            from tvda_mj.sinks.csv_file import CsvFile as open_sink
+    except BaseException as err:  # noqa: BLE001 - e.g. a broken installation
+        channel.tell("error", stage, f"{type(err).__name__}: {err}".splitlines()[0])
+        return 1
     message = channel.receive()
-    if message is None:  # the run does not record after all
+    if message is None:  # the run does not write this file after all
         return 0
     _, nbytes, ring_offset = message
     path, columns, kwargs = pickle.loads(region[:nbytes])
     try:
-        sink = RerunSink(path, columns, **kwargs)
+        sink = open_sink(path, columns, **kwargs)
     except Exception as err:  # noqa: BLE001 - e.g. an unwritable path
-        channel.tell("error", "open", first_line(err))
+        channel.tell("error", stage, first_line(err))
         return 1
-    channel.tell("opened")
+    stage = "write"
     ring, done = None, 0
     try:  # until end of file: the run's end, or a parent that died (every slot it told of)
         while (message := channel.receive()) is not None:
@@ -218,14 +258,14 @@ def _record(channel: Channel, region: mmap.mmap) -> int:
                         sink.observe(t_s, item)
             done = message[1]
             channel.tell("consumed", done)
-    except Exception as err:  # noqa: BLE001 - the parent reports it
-        channel.tell("error", "write", first_line(err))
-        sink.close()  # what was written so far
-        return 1
-    try:
+        stage = "close"
         sink.close()
-    except Exception as err:  # noqa: BLE001 - e.g. a full disk
-        channel.tell("error", "close", first_line(err))
+    except Exception as err:  # noqa: BLE001 - the parent reports it
+        channel.tell("error", stage, first_line(err))
+        if stage == "write":
+            try:
+                sink.close()  # what was written so far
+            except Exception:  # noqa: BLE001 - the first failure is the one reported
+                pass
         return 1
-    channel.tell("closed")
     return 0
