@@ -169,8 +169,8 @@ class ClosedLoopPlant:
     kernel = property(lambda self: self.plant.kernel)
     kernel_note = property(lambda self: self.plant.kernel_note)
 
-    def snapshot(self) -> PoseSnapshot:
-        return self.plant.snapshot()
+    def snapshot(self, out: PoseSnapshot | None = None) -> PoseSnapshot:
+        return self.plant.snapshot(out)
 
     def checkpoint(self, row: dict[str, float]) -> dict[str, float]:
         return self.plant.checkpoint(row)

@@ -37,8 +37,9 @@ class Plant(Protocol):
     def read(self, out: np.ndarray) -> None:
         """Fill `out` (len(channels), float64) with the current channel values."""
 
-    def snapshot(self) -> PoseSnapshot:
-        """Body poses (and the car's tyre forces) of the current state, copied."""
+    def snapshot(self, out: PoseSnapshot | None = None) -> PoseSnapshot:
+        """Body poses (and the car's tyre forces) of the current state, copied (into out's
+        arrays, when given: e.g. a writer process's shared slot, and out returned)."""
 
     def checkpoint(self, row: dict[str, float]) -> dict[str, float]:
         """Headline figures at one instant (summary.json `checkpoints`)."""

@@ -277,9 +277,9 @@ class RigPlant:
         v.update(zip(LOSS_CHANNELS, self._loss_values()))
         return v
 
-    def snapshot(self) -> PoseSnapshot:
+    def snapshot(self, out: PoseSnapshot | None = None) -> PoseSnapshot:
         """Body poses of the current state (the bench has no tyres)."""
-        return PoseSnapshot.of(self.data)
+        return PoseSnapshot.of(self.data, out)
 
     def checkpoint(self, row: dict[str, float]) -> dict[str, float]:
         """Headline figures at one instant: measured beside eq. (10) and (11) (the TVDa), the

@@ -40,8 +40,19 @@ class PoseSnapshot:
     tire_static_load_N: np.ndarray | None = None
 
     @classmethod
-    def of(cls, data: mujoco.MjData, **tires: np.ndarray) -> PoseSnapshot:
-        """A copy of data's poses (as the last kinematics computed them), plus tyre fields."""
-        return cls(body_pos=data.xpos.copy(), body_quat=data.xquat.copy(),
-                   qpos=data.qpos.copy(), qvel=data.qvel.copy(),
-                   subtree_com=data.subtree_com.copy(), **tires)
+    def of(cls, data: mujoco.MjData, out: PoseSnapshot | None = None,
+           **tires: np.ndarray) -> PoseSnapshot:
+        """A copy of data's poses (as the last kinematics computed them), plus tyre fields;
+        with `out`, copied into out's arrays (which must have the shapes) and out returned."""
+        if out is None:
+            return cls(body_pos=data.xpos.copy(), body_quat=data.xquat.copy(),
+                       qpos=data.qpos.copy(), qvel=data.qvel.copy(),
+                       subtree_com=data.subtree_com.copy(), **tires)
+        out.body_pos[:] = data.xpos
+        out.body_quat[:] = data.xquat
+        out.qpos[:] = data.qpos
+        out.qvel[:] = data.qvel
+        out.subtree_com[:] = data.subtree_com
+        for name, value in tires.items():
+            getattr(out, name)[:] = value
+        return out

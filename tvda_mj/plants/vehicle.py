@@ -848,7 +848,7 @@ class VehiclePlant:
                        *st.clutch_cmd_Nm, *st.clutch_torque_Nm)
         out[:] = values
 
-    def snapshot(self) -> PoseSnapshot:
+    def snapshot(self, out: PoseSnapshot | None = None) -> PoseSnapshot:
         """Body poses of the current state and the tyre forces as the 3D view draws them:
         contact points straight below the wheel centres (on the road z = 0), each tyre's
         tangential force (the xfrc_applied the step wrote) with its load as z, and the
@@ -858,7 +858,7 @@ class VehiclePlant:
         points[:, 2] = 0.0
         forces = d.xfrc_applied[self._wrench_bodies[:4], :3].copy()
         forces[:, 2] = d.sensordata[self._load]
-        return PoseSnapshot.of(d, tire_points=points, tire_forces=forces,
+        return PoseSnapshot.of(d, out, tire_points=points, tire_forces=forces,
                                tire_static_load_N=self._static_load_N)
 
     def checkpoint(self, row: dict[str, float]) -> dict[str, float]:

@@ -162,7 +162,9 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
                 for sink in sinks:
                     sink.write(row)
                 if observers:  # the 3D scene: one snapshot of the poses for every observer
-                    snapshot = plant.snapshot()
+                    # written in place where the one observer offers a slot (a writer process)
+                    out = observers[0].snapshot_buffer() if len(observers) == 1 else None
+                    snapshot = plant.snapshot(out)
                     for observer in observers:
                         observer.observe(row[0], snapshot)
 

@@ -23,7 +23,7 @@ from tvda_mj.plants.snapshot import PoseSnapshot
 from tvda_mj.sinks.recorder import REGION_BYTES, WriterProcess, take_prestarted
 from tvda_mj.sinks.slot_ring import SlotRing, snapshot_shapes
 
-NOTIFY_SLOTS = 64
+NOTIFY_SLOTS = 256
 """Slots filled between two notifications of the child."""
 
 
@@ -76,6 +76,7 @@ class ForkedSink:
         self._error: tuple | None = None  # (stage, reason) the child reported
         self._stopped = False  # the child has gone
         self._closed = False
+        self._buffer: PoseSnapshot | None = None  # the slot views snapshot_buffer handed out
         if not self.wants_snapshots:
             self._start_ring(snapshot_shapes(None))
 
@@ -90,10 +91,24 @@ class ForkedSink:
         self._ring.put_row(self._slot, row)
         self._used = True
 
+    def snapshot_buffer(self) -> PoseSnapshot | None:
+        """Where the snapshot of the row just written can be written in place (the slot's
+        own memory: plant.snapshot(out=...)), then handed to observe; None where there is
+        no such slot yet (before the first snapshot, whose layout is not known)."""
+        if (self._error or self._stopped or self._ring is None or not self._used
+                or self._ring.has_snapshot(self._slot)):
+            return None
+        self._buffer = self._ring.snapshot_views(self._slot)
+        return self._buffer
+
     def observe(self, t_s: float, snapshot: PoseSnapshot) -> None:
-        """Hand one snapshot to the child (copied): into the slot of the row just
-        written, else into a slot of its own."""
+        """Hand one snapshot to the child: into the slot of the row just written (nothing
+        to copy if it is the snapshot_buffer), else into a slot of its own (copied)."""
         if self._error or self._stopped:
+            return
+        if snapshot is self._buffer:
+            self._buffer = None
+            self._ring.mark_snapshot(self._slot, t_s)
             return
         if self._ring is None:
             self._start_ring(snapshot_shapes(snapshot))

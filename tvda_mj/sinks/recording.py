@@ -58,6 +58,10 @@ class RerunSink:
         """Whether `observe` draws anything (a 3D scene was asked for)."""
         return self.scene is not None
 
+    def snapshot_buffer(self) -> None:
+        """No buffer to write snapshots into (tvda_mj.sinks.forked_sink has one)."""
+        return None
+
     def observe(self, t_s: float, snapshot: PoseSnapshot) -> None:
         """Record the 3D scene (body poses, the car's tyre forces) at t_s."""
         if self.scene is not None:

@@ -84,10 +84,24 @@ class SlotRing:
             raise ValueError(f"snapshot fields {snapshot_shapes(snapshot)} do not match the "
                              f"recording's layout {self.shapes}")
         slot = self._slots[i % self.capacity]
-        slot[1] = 1.0
-        slot[2] = t_s
         for name, a, b, _ in self._fields:
             slot[a:b] = getattr(snapshot, name).reshape(-1)
+        self.mark_snapshot(i, t_s)
+
+    def snapshot_views(self, i: int) -> PoseSnapshot:
+        """Slot i's snapshot fields as arrays of the shared memory itself: a plant's
+        snapshot(out=...) writes into them, no copy; then mark_snapshot."""
+        slot = self._slots[i % self.capacity]
+        views = dict.fromkeys(SNAPSHOT_FIELDS)
+        for name, a, b, shape in self._fields:
+            views[name] = slot[a:b].reshape(shape)
+        return PoseSnapshot(**views)
+
+    def mark_snapshot(self, i: int, t_s: float) -> None:
+        """Slot i holds its snapshot (written into snapshot_views), at time t_s."""
+        slot = self._slots[i % self.capacity]
+        slot[1] = 1.0
+        slot[2] = t_s
 
     def calls(self, i: int) -> Iterator[tuple[bool, float, np.ndarray | PoseSnapshot]]:
         """The sink calls of slot i, in order, as (is_row, t_s, row or PoseSnapshot); each
