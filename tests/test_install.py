@@ -69,6 +69,16 @@ def test_the_wheel_carries_every_module_of_the_package(wheel):
     assert modules and modules - names == set()
 
 
+def test_the_wheel_has_the_version_the_run_markers_write(wheel):
+    """pyproject.toml reads the version from tvda_mj.resources.VERSION: the wheel's name
+    and metadata carry it."""
+    from tvda_mj.resources import VERSION
+
+    assert wheel.name.startswith(f"tvda_mj-{VERSION}-")
+    metadata = zipfile.ZipFile(wheel).read(f"tvda_mj-{VERSION}.dist-info/METADATA").decode()
+    assert f"\nVersion: {VERSION}\n" in metadata
+
+
 def test_the_wheel_carries_the_mjcf_files_the_scenarios_and_the_kernel_source(wheel):
     names = set(zipfile.ZipFile(wheel).namelist())
     for xml in ("axle", "rig", "vehicle", "scene"):

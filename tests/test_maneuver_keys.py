@@ -137,4 +137,4 @@ def test_the_steady_steering_wheel_angle_gives_the_lateral_acceleration(speed_km
     angle = steady_steering_wheel_angle_deg(p, v, lateral_accel_m_s2)
     r = steady_yaw_rate_rad_s(v, angle / p.steering.ratio / (180.0 / 3.141592653589793),
                               p.vehicle.wheelbase_m, passive_understeer_gradient_s2_per_m(p))
-    assert v * r == pytest.approx(lateral_accel_m_s2, rel=1e-12)
+    assert v * r == pytest.approx(lateral_accel_m_s2, rel=1e-12)  # the same algebra: rounding

@@ -264,3 +264,32 @@ def test_recorder_slots_carry_rows_and_the_cars_snapshots_bit_for_bit():
             for f in dataclasses.fields(want):
                 assert np.asarray(getattr(got, f.name)).tobytes() == \
                     np.asarray(getattr(want, f.name)).tobytes(), f.name
+
+
+@pytest.mark.parametrize("plant_kind", ["vehicle", "rig"])
+def test_a_snapshot_written_in_place_is_the_snapshot_copied(plant_kind):
+    """plant.snapshot(out=...) into a shared slot's own arrays (how a writer process gets
+    its poses) reads back from the slot with the bytes plant.snapshot() copies."""
+    import dataclasses
+    import mmap
+
+    from conftest import rig_scenario, vehicle_scenario
+    from tvda_mj.plants.rig import RigPlant
+    from tvda_mj.plants.vehicle import VehiclePlant
+    from tvda_mj.sinks.slot_ring import SlotRing, snapshot_shapes
+
+    plant = (VehiclePlant(vehicle_scenario(duration_s=0.2, initial_speed_kmh=30.0))
+             if plant_kind == "vehicle" else RigPlant(rig_scenario()))
+    plant.advance_steps(0, 20)
+    copied = plant.snapshot()
+    ring = SlotRing(mmap.mmap(-1, 1 << 16), 64, 3, snapshot_shapes(copied))
+    ring.clear(1)
+    plant.snapshot(ring.snapshot_views(1))
+    ring.mark_snapshot(1, 0.02)
+    (is_row, t_s, got), = ring.calls(1)  # as the child reads it
+    assert not is_row and t_s == 0.02
+    for f in dataclasses.fields(copied):
+        want = getattr(copied, f.name)
+        assert (want is None) == (getattr(got, f.name) is None), f.name
+        if want is not None:
+            assert getattr(got, f.name).tobytes() == want.tobytes(), f.name

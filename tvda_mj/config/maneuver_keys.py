@@ -230,6 +230,7 @@ def format_maneuver_keys() -> str:
            + "; the other keys are the standard's:"]
     for standard, cls in MANEUVER_STANDARDS.items():
         doc = " ".join((cls.__doc__ or "").split())
-        out += ["", f"[maneuver] standard = {standard!r}  {doc.split(': ', 1)[1]}", line(head)]
+        title = doc.partition(": ")[2] or doc
+        out += ["", f"[maneuver] standard = {standard!r}  {title}", line(head)]
         out += [line(r) for r, i in zip(rows, infos) if i.group == standard]
     return "\n".join(out) + "\n"

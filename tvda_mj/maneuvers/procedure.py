@@ -135,9 +135,10 @@ def run_maneuver(scenario: str | Path, controllers: tuple[str, ...], *, override
     base = validate(raw, origin, tuple(overrides))
     table = raw.get("maneuver")
     standard = table.get("standard") if isinstance(table, dict) else None
-    if standard not in STANDARDS:
-        raise ScenarioError(f"{origin}: maneuver.standard = {standard!r}: must be one of "
-                            + ", ".join(STANDARDS) + " (a [maneuver] table names the test)")
+    if standard not in STANDARDS:  # validate() checked a table's standard: there is none
+        raise ScenarioError(f"{origin}: maneuver.standard: no [maneuver] table; `tvda "
+                            "maneuver` needs one naming the standard, one of "
+                            + ", ".join(STANDARDS))
     for controller in controllers:
         try:
             validate(merged(raw, controller_changes(controller, standard, driveline)), origin)

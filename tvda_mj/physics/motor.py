@@ -216,7 +216,7 @@ class Motor:
             step, clamped to +-envelope(speed).
         """
         k, st = self.const, self.state
-        limit = _envelope_Nm(k.peak_torque_Nm, k.peak_power_W, k.peak_speed_rad_s, speed_rad_s)
+        limit = self.envelope_torque_Nm(speed_rad_s)
         u = command_Nm
         if u > limit:
             u = limit

@@ -329,7 +329,8 @@ def _circle_draw(fig, series, man: Maneuver) -> None:
     fig.set_size_inches(7.0, 5.2)
     ax = fig.axes[0]
     styles = _styles(c for c, *_ in series)
-    fit_max = m.ISO4138_MAX_LATERAL_ACCEL_M_S2
+    fit_max = float(man.maneuver_table().get("fit_max_lateral_accel_m_s2",  # the procedure's
+                                             m.ISO4138_MAX_LATERAL_ACCEL_M_S2))
     held_angles = [s["road_wheel_angle_deg"] for _, runs, _, _ in series for _, steps in runs
                    for s in steps if s.get("held", True)]
     top = max(held_angles) * 1.15 if held_angles else None
