@@ -8,9 +8,9 @@ Python). This module is light on purpose (the standard library only): the `tvda`
 console script imports it before MuJoCo or the rest of tvda_mj (numpy only, which the
 children then share), so that `prestart` forks the children at the start of the
 process; each imports what else it needs (Rerun and the scene code) on the second core
-while the parent imports, builds the model and steps. tvda_mj.sinks.forked_sink.ForkedSink takes a prestarted
-child when the run opens its sink (the recorder: or forks one then). A child left unused
-(bad input, --no-rrd after all) is killed at exit: it has opened nothing.
+while the parent imports, builds the model and steps. tvda_mj.sinks.forked_sink's
+ForkedSink takes a prestarted child when the run opens its sink (or forks one then). A
+child left unused (bad input, say) is killed at exit: it has opened nothing.
 
 What a child shares with its parent, made before the fork:
 - a region of anonymous shared memory (REGION_BYTES; pages cost memory only once they

@@ -47,8 +47,8 @@ For the bench rig (scenarios/torque_split.toml) and the car
   `fastest_s` (the fastest process of each kind: other load only adds time, as
   for the yardstick) and `floor_s`, the median wall time of the least a process
   can do (FLOOR_COMMANDS: start Python; import MuJoCo and numpy, which every
-  `tvda run` needs; import Rerun as well, which its recorder needs), each with
-  its ratio to the bare physics: what no change of tvda's own can go below.
+  `tvda run` needs; import Rerun, which the writer of its recording needs), each
+  with its ratio to the bare physics: what no change of tvda's own can go below.
 
 The targets are benchmarks, not tests. On a machine shared with other work the
 absolute figures move; the ratios, taken within one bench run, move less.
@@ -181,11 +181,11 @@ def tvda_command() -> list[str]:
 FLOOR_COMMANDS = {
     "python": "pass",
     "import_mujoco": "import mujoco",
-    "import_mujoco_rerun": "import mujoco, rerun",
+    "import_rerun": "import rerun",
 }
 """The least a process can do (python -c ...): start Python; import what every `tvda run`
-needs (numpy comes with MuJoCo); import as well what writing a recording needs (in the
-recorder process, beside the run's)."""
+needs (numpy comes with MuJoCo); import what writing a recording needs (its writer
+process imports Rerun, and numpy with it, beside the run's own process)."""
 
 
 def _timed_process(command: list[str], env: dict[str, str] | None = None) -> float:
