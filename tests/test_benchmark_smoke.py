@@ -27,7 +27,8 @@ def test_run_benchmark_reports_positive_figures_under_the_documented_keys():
     assert set(process) == {"command", "repeats", "steps", "bare_physics_s", "recording_s",
                             "no_rrd_s", "loop_s", "whole_run_ms", "recording_ratio",
                             "no_rrd_ratio", "loop_ratio", "loop_no_rrd_s", "loop_no_rrd_ratio",
-                            "fastest_s", "fastest_ratio", "floor_s", "floor_ratio"}
+                            "fastest_s", "fastest_ratio", "floor_s", "floor_ratio",
+                            "paired_bare_physics_s", "paired_ratio"}
     assert process["bare_physics_s"] == result["vehicle"]["bare_step_us"] * 1e-6 * process["steps"]
     for key in ("recording", "no_rrd", "loop"):
         assert process[f"{key}_ratio"] == process[f"{key}_s"] / process["bare_physics_s"]
@@ -38,6 +39,11 @@ def test_run_benchmark_reports_positive_figures_under_the_documented_keys():
     floors = process["floor_s"]
     assert set(floors) == {"python", "import_mujoco", "import_rerun"}
     assert all(v > 0 for v in floors.values())
+    (bare,) = process["paired_bare_physics_s"]  # one repeat: one pair
+    assert process["paired_ratio"] == {"recording": process["recording_s"] / bare,
+                                       "no_rrd": process["no_rrd_s"] / bare,
+                                       "loop": process["loop_s"] / bare,
+                                       "loop_no_rrd": process["loop_no_rrd_s"] / bare}
     for key in ("fastest", "floor"):
         assert process[f"{key}_ratio"] == {k: v / process["bare_physics_s"]
                                            for k, v in process[f"{key}_s"].items()}

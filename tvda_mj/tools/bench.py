@@ -48,7 +48,13 @@ For the bench rig (scenarios/torque_split.toml) and the car
   for the yardstick) and `floor_s`, the median wall time of the least a process
   can do (FLOOR_COMMANDS: start Python; import MuJoCo and numpy, which every
   `tvda run` needs; import Rerun, which the writer of its recording needs), each
-  with its ratio to the bare physics: what no change of tvda's own can go below.
+  with its ratio to the bare physics: what no change of tvda's own can go below;
+  `paired_ratio` (the targets' figures): each of recording, no_rrd, loop and
+  loop_no_rrd against the bare physics measured again just before each repeat
+  (`paired_bare_physics_s`), the median over the repeats. This machine's speed
+  moves by up to 1.5x for seconds at a time (a bare mj_step of 13 or 20 us
+  from one process to the next), so a ratio of two figures measured far apart
+  moves with it; a pair measured together does not.
 
 The targets are benchmarks, not tests. On a machine shared with other work the
 absolute figures move; the ratios, taken within one bench run, move less.
@@ -66,7 +72,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 os.environ.setdefault("MUJOCO_GL", "disable")  # before mujoco: no OpenGL probing
 
@@ -93,6 +99,8 @@ PROCESS_LOOP_RATIO_MAX = 1.5
 """Target: its run() (summary.json wall_s, with the recording) <= 1.5 x the bare physics."""
 
 WARMUP_STEPS = 300
+PAIRED_BARE_STEPS = 2000
+"""Steps per repetition of the bare-step timing before each process repeat (two of them)."""
 BLOCK_STEPS = 500
 """Steps per timed block (~7-10 ms of the car): each repetition of `steps` steps is timed in
 such blocks, and the per-step figures are the fastest block's, so that a burst of other
@@ -200,20 +208,25 @@ def _timed_process(command: list[str], env: dict[str, str] | None = None) -> flo
     return wall
 
 
-def _process_times(scenario: Scenario, repeats: int) -> dict[str, Any]:
+def _process_times(scenario: Scenario, repeats: int,
+                   bare_physics: Callable[[], float]) -> dict[str, Any]:
     """Median wall times of whole `tvda run` processes of the car's scenario (SCENARIOS), with
     and without the recording, and of the floor processes (FLOOR_COMMANDS), all interleaved;
     the fastest of each `tvda run`; the recording runs' summary wall_s (and the breakdown of
-    the median one) and the --no-rrd runs' wall_s."""
+    the median one) and the --no-rrd runs' wall_s; and `paired_ratio`, the median over the
+    repeats of each figure against the bare physics measured (`bare_physics()`, s) just
+    before that repeat: this machine's speed moves by up to 1.5x for seconds at a time,
+    and a pair measured together moves with it."""
     command = tvda_command() + ["run", str(SCENARIO_DIR / SCENARIOS["vehicle"]), "--force",
                                 "--no-progress"]
     env = dict(os.environ, MUJOCO_GL="disable")  # as a tvda run imports MuJoCo
     walls: dict[str, list[float]] = {"recording": [], "no_rrd": []}
     floors: dict[str, list[float]] = {name: [] for name in FLOOR_COMMANDS}
     loops: dict[str, list[float]] = {"recording": [], "no_rrd": []}
-    breakdowns = []
+    breakdowns, bare = [], []
     with tempfile.TemporaryDirectory(prefix="tvda_bench_process_") as tmp:
         for _ in range(repeats):
+            bare.append(bare_physics())
             for name, code in FLOOR_COMMANDS.items():
                 floors[name].append(_timed_process([sys.executable, "-c", code], env))
             for mode, extra in (("recording", []), ("no_rrd", ["--no-rrd"])):
@@ -233,7 +246,13 @@ def _process_times(scenario: Scenario, repeats: int) -> dict[str, Any]:
             "loop_s": loops["recording"][middle], "whole_run_ms": breakdowns[middle],
             "loop_no_rrd_s": statistics.median(loops["no_rrd"]),
             "fastest_s": {mode: min(v) for mode, v in walls.items()},
-            "floor_s": {name: statistics.median(v) for name, v in floors.items()}}
+            "floor_s": {name: statistics.median(v) for name, v in floors.items()},
+            "paired_bare_physics_s": bare,
+            "paired_ratio": {key: statistics.median(v / b for v, b in zip(values, bare))
+                             for key, values in (("recording", walls["recording"]),
+                                                 ("no_rrd", walls["no_rrd"]),
+                                                 ("loop", loops["recording"]),
+                                                 ("loop_no_rrd", loops["no_rrd"]))}}
 
 
 def _env_step_times_us(repeats: int, episode_s: float = 4.0) -> tuple[float, float]:
@@ -312,7 +331,8 @@ def run_benchmark(steps: int = 5000, repeats: int = 7, run_repeats: int = 3,
                      "ratio": env_us / bare_period_us}
     v = result["vehicle"]
     car = load_scenario(SCENARIO_DIR / SCENARIOS["vehicle"])
-    process = _process_times(car, process_repeats)
+    process = _process_times(car, process_repeats, lambda: _step_times_us(
+        car, PAIRED_BARE_STEPS, 2)[1] * 1e-6 * car.n_steps)
     bare_physics_s = v["bare_step_us"] * 1e-6 * car.n_steps
     process.update(steps=car.n_steps, bare_physics_s=bare_physics_s,
                    recording_ratio=process["recording_s"] / bare_physics_s,
@@ -335,13 +355,13 @@ def run_benchmark(steps: int = 5000, repeats: int = 7, run_repeats: int = 3,
             v["real_time_factor"], VEHICLE_REAL_TIME_FACTOR_MIN, "min"),
         "process_recording_ratio": _target(
             f"`tvda run {stem}` process <= {PROCESS_RECORDING_RATIO_MAX:g} x its bare physics",
-            process["recording_ratio"], PROCESS_RECORDING_RATIO_MAX, "max"),
+            process["paired_ratio"]["recording"], PROCESS_RECORDING_RATIO_MAX, "max"),
         "process_no_rrd_ratio": _target(
             f"the same with --no-rrd <= {PROCESS_NO_RRD_RATIO_MAX:g} x its bare physics",
-            process["no_rrd_ratio"], PROCESS_NO_RRD_RATIO_MAX, "max"),
+            process["paired_ratio"]["no_rrd"], PROCESS_NO_RRD_RATIO_MAX, "max"),
         "process_loop_ratio": _target(
             f"its run() (summary wall_s) <= {PROCESS_LOOP_RATIO_MAX:g} x its bare physics",
-            process["loop_ratio"], PROCESS_LOOP_RATIO_MAX, "max"),
+            process["paired_ratio"]["loop"], PROCESS_LOOP_RATIO_MAX, "max"),
     }
     return result
 
@@ -383,6 +403,10 @@ def format_benchmark(result: dict) -> str:
     floors = ", ".join(f"{name} ({FLOOR_COMMANDS[name]}) {v:.2f} s ({p['floor_ratio'][name]:.2f} x)"
                        for name, v in p["floor_s"].items())
     lines.append(f"  floors, python -c: {floors}")
+    r = p["paired_ratio"]
+    lines.append(f"  paired with the bare physics measured before each repeat (the targets): "
+                 f"recording {r['recording']:.2f} x, --no-rrd {r['no_rrd']:.2f} x, run() "
+                 f"{r['loop']:.2f} x, run() of --no-rrd {r['loop_no_rrd']:.2f} x")
     parts = ", ".join(f"{k} {v:.0f}" for k, v in p["whole_run_ms"].items())
     lines.append(f"  its run(), ms: {parts}")
     lines.append("targets")
