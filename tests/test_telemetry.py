@@ -293,3 +293,44 @@ def test_a_snapshot_written_in_place_is_the_snapshot_copied(plant_kind):
         assert (want is None) == (getattr(got, f.name) is None), f.name
         if want is not None:
             assert getattr(got, f.name).tobytes() == want.tobytes(), f.name
+
+
+def test_recorder_slot_batches_are_the_slots_calls_in_order():
+    """SlotRing.batches (how a writer process replays what it was told of) gives the rows
+    and snapshots SlotRing.calls gives slot by slot, in order, byte for byte: across the
+    ring's wrap-around, and a slot a slot where they differ (one without its snapshot)."""
+    import mmap
+
+    from conftest import vehicle_scenario
+    from tvda_mj.plants.vehicle import VehiclePlant
+    from tvda_mj.sinks.slot_ring import SlotRing, snapshot_shapes
+
+    plant = VehiclePlant(vehicle_scenario(duration_s=0.2, initial_speed_kmh=30.0))
+    row = np.zeros(len(plant.channels))
+    ring = SlotRing(mmap.mmap(-1, 1 << 15), 64, len(row), snapshot_shapes(plant.snapshot()))
+    first = ring.capacity - 3  # the slots below wrap around
+    for i in range(first, first + ring.capacity):
+        plant.advance_steps(0, 5)
+        plant.read(row)
+        ring.clear(i)
+        ring.put_row(i, row)
+        if i != first + 4:
+            ring.put_snapshot(i, 0.001 * i, plant.snapshot())
+    per_slot = [c for i in range(first, first + ring.capacity) for c in ring.calls(i)]
+    batched = []
+    for rows, times, fields in ring.batches(first, first + ring.capacity):
+        k = len(times)
+        batched += [("row", rows[j].tobytes()) for j in range(k)] if rows is not None else []
+        if fields is not None:
+            batched += [("snapshot", float(times[j]),
+                         b"".join(fields[n][j].tobytes() for n in sorted(fields)
+                                  if fields[n] is not None)) for j in range(k)]
+    expected = [("row", item.tobytes()) if is_row else
+                ("snapshot", t_s, b"".join(getattr(item, n).tobytes() for n in
+                                           sorted(snapshot_shapes(item))
+                                           if getattr(item, n) is not None))
+                for is_row, t_s, item in per_slot]
+    # a batch gives its rows, then its snapshots: each kind in the slots' order
+    assert [b for b in batched if b[0] == "row"] == [e for e in expected if e[0] == "row"]
+    assert [b for b in batched if b[0] != "row"] == [e for e in expected if e[0] != "row"]
+    assert len(batched) == len(expected) == 2 * ring.capacity - 1

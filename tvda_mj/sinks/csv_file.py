@@ -110,6 +110,11 @@ class CsvFile:
             self._file.write(repr_rows(self._block).encode())
             self._n = 0
 
+    def write_rows(self, rows: np.ndarray) -> None:
+        """write() each row of a block (rows (k, columns))."""
+        for row in rows:
+            self.write(row)
+
     def close(self) -> None:
         """Write the rows left and close."""
         if self._file.closed:

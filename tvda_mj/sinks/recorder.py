@@ -250,12 +250,11 @@ def _serve(role: str, channel: Channel, region: mmap.mmap) -> int:
             if message[0] == "layout":
                 ring = SlotRing(region, ring_offset, len(columns), message[1])
                 continue
-            for i in range(done, message[1]):
-                for is_row, t_s, item in ring.calls(i):
-                    if is_row:
-                        sink.write(item)
-                    else:
-                        sink.observe(t_s, item)
+            for rows, times_s, fields in ring.batches(done, message[1]):  # as the calls
+                if rows is not None:
+                    sink.write_rows(rows)
+                if fields is not None:
+                    sink.observe_batch(times_s, fields)
             done = message[1]
             channel.tell("consumed", done)
         stage = "close"

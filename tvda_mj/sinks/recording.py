@@ -73,6 +73,21 @@ class RerunSink:
         if len(self._rows) >= self._chunk_rows:
             self.flush()
 
+    def write_rows(self, rows: np.ndarray) -> None:
+        """write() each row of a block (rows (k, columns), kept: pass a copy)."""
+        i = 0
+        while i < len(rows):
+            take = min(self._chunk_rows - len(self._rows), len(rows) - i)
+            self._rows.extend(rows[i:i + take])
+            i += take
+            if len(self._rows) >= self._chunk_rows:
+                self.flush()
+
+    def observe_batch(self, times_s: np.ndarray, fields: dict[str, np.ndarray | None]) -> None:
+        """observe() each of k snapshots, given as their fields stacked (k, ...)."""
+        if self.scene is not None:
+            self.scene.record_batch(times_s, fields)
+
     def flush(self) -> None:
         """Send the buffered rows as one column chunk per channel."""
         if not self._rows:

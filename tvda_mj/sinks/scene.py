@@ -304,6 +304,31 @@ class SceneLogger:
             self.record_tire_forces(t_s, snapshot.tire_points, snapshot.tire_forces,
                                     snapshot.tire_static_load_N)
 
+    def record_batch(self, times_s: np.ndarray, fields: dict[str, np.ndarray | None]) -> None:
+        """record() each of k snapshots, given as their PoseSnapshot fields stacked (k, ...);
+        the same buffers, values and flushes as k calls of record()."""
+        ids, k, i = self._tracked, len(times_s), 0
+        while i < k:
+            take = min(self.chunk_rows - self._rows, k - i)
+            src, dst = slice(i, i + take), slice(self._rows, self._rows + take)
+            self._t[dst] = times_s[src]
+            self._pos[dst] = fields["body_pos"][src][:, ids]
+            self._quat[dst] = fields["body_quat"][src][:, ids]
+            if len(self._spin_qadr):
+                self._q[dst] = fields["qpos"][src][:, self._spin_qadr]
+                self._qd[dst] = fields["qvel"][src][:, self._spin_vadr]
+            if self._path_body is not None:
+                self._cg[dst] = fields["subtree_com"][src][:, self._path_body]
+            self._rows += take
+            i += take
+            if self._rows >= self.chunk_rows:
+                self._flush_poses()
+        if fields.get("tire_points") is not None:
+            for j in range(k):
+                self.record_tire_forces(float(times_s[j]), fields["tire_points"][j],
+                                        fields["tire_forces"][j],
+                                        fields["tire_static_load_N"][j])
+
     def record_tire_forces(self, t_s: float, points: np.ndarray, forces: np.ndarray,
                            static_load_N: float | Sequence[float] | np.ndarray) -> None:
         """Buffer tyre force arrows: points (n, 3) contact points in world, forces (n, 3) in N

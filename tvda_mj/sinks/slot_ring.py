@@ -103,6 +103,28 @@ class SlotRing:
         slot[1] = 1.0
         slot[2] = t_s
 
+    def batches(self, start: int, stop: int) -> Iterator[tuple[np.ndarray | None, np.ndarray,
+                                                              dict[str, np.ndarray | None]]]:
+        """Slots start .. stop - 1 in blocks (split where the ring wraps around), each as
+        the calls of its slots made together: (rows (k, n_columns) or None, snapshot times
+        (k,), each snapshot field stacked (k, ...) or None), all copies; where the block's
+        slots do not all hold the same calls (a row and/or a snapshot), one batch a slot."""
+        i = start
+        while i < stop:
+            first = i % self.capacity
+            k = min(stop - i, self.capacity - first)
+            block = self._slots[first:first + k]
+            uniform = (block[:, 0] == block[0, 0]).all() and (block[:, 1] == block[0, 1]).all()
+            if not uniform:
+                block, k = block[:1], 1
+            rows = block[:, _HEAD:_HEAD + self.n_columns].copy() if block[0, 0] else None
+            fields = dict.fromkeys(SNAPSHOT_FIELDS)
+            if block[0, 1]:
+                for name, a, b, shape in self._fields:
+                    fields[name] = block[:, a:b].reshape((k, *shape)).copy()
+            yield rows, block[:, 2].copy(), fields if block[0, 1] else None
+            i += k
+
     def calls(self, i: int) -> Iterator[tuple[bool, float, np.ndarray | PoseSnapshot]]:
         """The sink calls of slot i, in order, as (is_row, t_s, row or PoseSnapshot); each
         array a copy (the slot is reused once the child has consumed it)."""
