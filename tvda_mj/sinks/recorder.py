@@ -27,6 +27,7 @@ import atexit
 import mmap
 import os
 import pickle
+import select
 import signal
 import socket
 import sys
@@ -109,6 +110,17 @@ class Channel:
             return True
         except OSError:
             return False
+
+    def waiting(self) -> bool:
+        """Whether a message has arrived that receive() has not returned yet."""
+        if self._frames_ready():
+            return True
+        readable, _, _ = select.select([self.sock], [], [], 0.0)
+        return bool(readable)
+
+    def _frames_ready(self) -> bool:
+        return (len(self._inbox) >= _LENGTH_BYTES and len(self._inbox) >= _LENGTH_BYTES
+                + int.from_bytes(self._inbox[:_LENGTH_BYTES], "little"))
 
     def end_output(self) -> None:
         """Nothing more will be sent (the other side reads end of file)."""
@@ -257,6 +269,8 @@ def _serve(role: str, channel: Channel, region: mmap.mmap) -> int:
                     sink.observe_batch(times_s, fields)
             done = message[1]
             channel.tell("consumed", done)
+            if not channel.waiting():  # idle until the next rows: send what is buffered now,
+                sink.send_buffered()  # not all of it after the run's end
         stage = "close"
         sink.close()
     except Exception as err:  # noqa: BLE001 - the parent reports it

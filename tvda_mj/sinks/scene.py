@@ -189,6 +189,8 @@ class SceneLogger:
             pb = model.body_id(path_body)
             self._path_body = pb if pb >= 0 else None
         self._path_points: list[np.ndarray] = []
+        self._path_times: list[float] = []
+        self._path_sent = 0  # poses whose path strip has been sent (the path up to them)
         self._path_next_t = -np.inf
 
         n, cap = len(self._tracked), self.chunk_rows
@@ -344,9 +346,17 @@ class SceneLogger:
             self._flush_tires()
 
     def flush(self) -> None:
-        """Send everything buffered (poses, path, tyre arrows). Call before the recording's
-        disconnect (RerunSink.close())."""
-        self._flush_poses()
+        """Send everything buffered (poses, path, tyre arrows), the path up to the last pose
+        recorded. Call before the recording's disconnect (RerunSink.close())."""
+        self._flush_poses(final=True)
+        self._finish_path()
+        self._flush_tires()
+
+    def send_buffered(self) -> None:
+        """Send the buffered poses and tyre arrows now (between chunks: a writer process
+        that is idle). The recording's content is the same as without: the path strips
+        still end where chunk_rows-row chunks and the time steps of path_period_s say."""
+        self._flush_poses(final=False)
         self._flush_tires()
 
     def display_poses(self) -> tuple[np.ndarray, np.ndarray]:
@@ -406,7 +416,7 @@ class SceneLogger:
         hint = self._q[:n, col] - m.qpos0[m.jnt_qposadr[j]] - self._qd[:n, col] * m.timestep
         return measured + 2.0 * np.pi * np.round((hint - measured) / (2.0 * np.pi))
 
-    def _flush_poses(self) -> None:
+    def _flush_poses(self, final: bool = False) -> None:
         n = self._rows
         if n == 0:
             return
@@ -419,22 +429,38 @@ class SceneLogger:
                                                            quaternion=_xyzw(quat[:, i])),
                             recording=self.rec)
         if self._path_body is not None:
-            self._send_path(self._t[:n], self._cg[:n])
+            self._send_path(self._t[:n], self._cg[:n], final)
         self.rows_sent += n
         self._rows = 0
 
-    def _send_path(self, t: np.ndarray, cg: np.ndarray) -> None:
+    def _send_path(self, t: np.ndarray, cg: np.ndarray, final: bool) -> None:
+        """The path so far as one strip at every path_period_s of sim time, at the end of
+        every chunk_rows-th pose and at the last pose (final)."""
         start = len(self._path_points)
         self._path_points.extend(cg.copy())
+        self._path_times.extend(t.tolist())
         strips, times = [], []
         for k in range(len(t)):
-            if t[k] >= self._path_next_t or k == len(t) - 1:
+            if (t[k] >= self._path_next_t or (start + k + 1) % self.chunk_rows == 0
+                    or (final and k == len(t) - 1)):
                 strips.append(np.array(self._path_points[:start + k + 1]))
                 times.append(t[k])
+                self._path_sent = start + k + 1
                 if t[k] >= self._path_next_t:
                     self._path_next_t = t[k] + self.path_period_s
-        rr.send_columns(f"{ROOT}/path", indexes=[rr.TimeColumn(TIMELINE, duration=times)],
-                        columns=rr.LineStrips3D.columns(strips=strips), recording=self.rec)
+        if strips:
+            rr.send_columns(f"{ROOT}/path", indexes=[rr.TimeColumn(TIMELINE, duration=times)],
+                            columns=rr.LineStrips3D.columns(strips=strips), recording=self.rec)
+
+    def _finish_path(self) -> None:
+        """The strip at the last pose, where the buffered poses were sent before (by
+        send_buffered) without it."""
+        n = len(self._path_points)
+        if self._path_body is not None and n and self._path_sent < n:
+            self._path_sent = n
+            rr.send_columns(f"{ROOT}/path", indexes=[rr.TimeColumn(
+                TIMELINE, duration=[self._path_times[-1]])], columns=rr.LineStrips3D.columns(
+                strips=[np.array(self._path_points)]), recording=self.rec)
 
     def _flush_tires(self) -> None:
         if not self._tire_t:
