@@ -188,7 +188,7 @@ class SceneLogger:
         if path_body is not None:
             pb = model.body_id(path_body)
             self._path_body = pb if pb >= 0 else None
-        self._path_points: list[np.ndarray] = []
+        self._path_points = np.zeros((0, 3))  # every pose's CG so far
         self._path_times: list[float] = []
         self._path_sent = 0  # poses whose path strip has been sent (the path up to them)
         self._path_next_t = -np.inf
@@ -437,13 +437,13 @@ class SceneLogger:
         """The path so far as one strip at every path_period_s of sim time, at the end of
         every chunk_rows-th pose and at the last pose (final)."""
         start = len(self._path_points)
-        self._path_points.extend(cg.copy())
+        self._path_points = np.concatenate((self._path_points, cg))
         self._path_times.extend(t.tolist())
         strips, times = [], []
         for k in range(len(t)):
             if (t[k] >= self._path_next_t or (start + k + 1) % self.chunk_rows == 0
                     or (final and k == len(t) - 1)):
-                strips.append(np.array(self._path_points[:start + k + 1]))
+                strips.append(self._path_points[:start + k + 1])
                 times.append(t[k])
                 self._path_sent = start + k + 1
                 if t[k] >= self._path_next_t:
@@ -460,7 +460,7 @@ class SceneLogger:
             self._path_sent = n
             rr.send_columns(f"{ROOT}/path", indexes=[rr.TimeColumn(
                 TIMELINE, duration=[self._path_times[-1]])], columns=rr.LineStrips3D.columns(
-                strips=[np.array(self._path_points)]), recording=self.rec)
+                strips=[self._path_points]), recording=self.rec)
 
     def _flush_tires(self) -> None:
         if not self._tire_t:
