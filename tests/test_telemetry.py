@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from collections import defaultdict
@@ -156,6 +157,9 @@ def test_the_cars_recording_from_its_writer_process_is_the_one_made_in_place(tmp
     assert proc.returncode == 0, proc.stderr
     scenario = load_scenario(REPO / "scenarios/mu_split_tv_torque.toml", overrides)
     result = run(scenario, RunOptions(out_dir=tmp_path / "in_place", progress=False))
+    summary = json.loads((tmp_path / "forked" / scenario.name / "summary.json").read_text())
+    assert summary["writers"] == {"telemetry.csv": "process", "recording.rrd": "process"}
+    assert result.summary["writers"] == {"telemetry.csv": "thread", "recording.rrd": "in place"}
     forked = _content(tmp_path / "forked" / scenario.name / "recording.rrd")
     in_place = _content(result.run_dir / "recording.rrd")
     assert {k[1] for k in forked} >= {"/scene/path", "/scene/tire_forces"}

@@ -51,6 +51,7 @@ from tvda_mj.config.error_text import first_line  # noqa: E402
 from tvda_mj.run.rundir import prepare_run_dir, write_json_atomic  # noqa: F401,E402 - API
 from tvda_mj.sinks.csv_file import CsvSink  # noqa: E402
 from tvda_mj.sinks.csv_process import ForkedCsvSink  # noqa: E402
+from tvda_mj.sinks.forked_sink import ForkedSink  # noqa: E402
 from tvda_mj.sinks.names import SPIN_SLOWDOWN  # noqa: E402
 from tvda_mj.sinks.recording import RerunSink  # noqa: E402
 from tvda_mj.sinks.recorder import prestarted  # noqa: E402
@@ -228,7 +229,8 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
             except Exception as err:  # noqa: BLE001 - e.g. a full disk: say so in summary.json
                 if status == "ok":
                     status, error_trace = "error", traceback.format_exc()
-                    message = f"cannot write {getattr(sink, 'path', 'the recording')}: {err}"
+                    what = getattr(sink, "path", None) or "the recording"
+                    message = f"cannot write {what}: {err}"
     if open_failed is not None:
         _discard(run_dir, sinks)
         raise ScenarioError(_open_error(options, open_failed)) from None
@@ -249,6 +251,7 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
         "warnings": setup_warnings(plant) + plant.run_warnings(),
         "kernel": plant.kernel,
         "layout": layout_kind(scenario),
+        "writers": {_file_name(sink): _writer(sink) for sink in sinks},
         "sim_time_s": sim_time,
         "steps": step,
         "timestep_s": dt,
@@ -279,6 +282,18 @@ WALL_PARTS = {
     "other": "the rest: the loop's own bookkeeping (chunk planning, checks, progress)",
 }
 """summary.json wall_breakdown_s: exclusive parts of wall_s (they add up to it), in s."""
+
+
+def _file_name(sink: Any) -> str:
+    return sink.path.name if getattr(sink, "path", None) is not None else "viewer"
+
+
+def _writer(sink: Any) -> str:
+    """summary.json `writers`: how a file was written, "process" (a writer process of its
+    own, tvda_mj.sinks.recorder), "thread" (CsvSink's writer thread) or "in place"."""
+    if isinstance(sink, ForkedSink):
+        return "process"
+    return "thread" if isinstance(sink, CsvSink) else "in place"
 
 
 def _discard(run_dir: Path, sinks: list[Any]) -> None:

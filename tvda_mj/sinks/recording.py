@@ -30,6 +30,7 @@ class RerunSink:
         import rerun as rr  # imported here: the CSV-only path needs no viewer stack
 
         self._rr = rr
+        self.path = path  # None: a live viewer only
         self.columns = list(columns)
         self.rec = rr.RecordingStream(application_id="tvda_mj", recording_id=recording_name)
         sinks = []
