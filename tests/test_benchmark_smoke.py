@@ -39,11 +39,11 @@ def test_run_benchmark_reports_positive_figures_under_the_documented_keys():
     floors = process["floor_s"]
     assert set(floors) == {"python", "import_mujoco", "import_rerun"}
     assert all(v > 0 for v in floors.values())
-    (bare,) = process["paired_bare_physics_s"]  # one repeat: one pair
-    assert process["paired_ratio"] == {"recording": process["recording_s"] / bare,
-                                       "no_rrd": process["no_rrd_s"] / bare,
-                                       "loop": process["loop_s"] / bare,
-                                       "loop_no_rrd": process["loop_no_rrd_s"] / bare}
+    bare = {k: v for k, (v,) in process["paired_bare_physics_s"].items()}  # one repeat
+    assert process["paired_ratio"] == {"recording": process["recording_s"] / bare["recording"],
+                                       "no_rrd": process["no_rrd_s"] / bare["no_rrd"],
+                                       "loop": process["loop_s"] / bare["recording"],
+                                       "loop_no_rrd": process["loop_no_rrd_s"] / bare["no_rrd"]}
     for key in ("fastest", "floor"):
         assert process[f"{key}_ratio"] == {k: v / process["bare_physics_s"]
                                            for k, v in process[f"{key}_s"].items()}

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -61,19 +60,20 @@ def test_a_dead_prestarted_recorder_is_replaced_by_a_fork(tmp_path):
 
 
 def test_a_recording_that_cannot_open_is_reported_while_rows_are_still_written(tmp_path):
-    """The child's RerunSink raises (an argument it does not take): a write raises
-    RecordingOpenError as soon as the child has said so, before close()."""
+    """The child's RerunSink raises (an argument it does not take) and the child ends: the
+    next notification raises RecordingOpenError with the child's reason (read after it
+    has gone), before close()."""
+    import os
+
     from tvda_mj.sinks.forked_sink import NOTIFY_SLOTS
     from tvda_mj.sinks.recording_process import ForkedRerunSink, RecordingOpenError
 
     sink = ForkedRerunSink(tmp_path / "r.rrd", ["time_s", "a"], recording_name="x",
                            no_such_argument=1)
-    deadline = time.monotonic() + 60.0
+    os.waitid(os.P_PID, sink._process.pid, os.WEXITED | os.WNOWAIT)  # ended, not reaped
     with pytest.raises(RecordingOpenError, match="no_such_argument"):
-        while time.monotonic() < deadline:
-            for _ in range(NOTIFY_SLOTS):
-                sink.write(np.array([0.0, 1.0]))
-            time.sleep(0.001)
+        for _ in range(NOTIFY_SLOTS + 1):
+            sink.write(np.array([0.0, 1.0]))
     with pytest.raises(RecordingOpenError):
         sink.close()
 

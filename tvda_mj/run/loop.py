@@ -54,7 +54,7 @@ from tvda_mj.sinks.csv_process import ForkedCsvSink  # noqa: E402
 from tvda_mj.sinks.forked_sink import ForkedSink  # noqa: E402
 from tvda_mj.sinks.names import SPIN_SLOWDOWN  # noqa: E402
 from tvda_mj.sinks.recording import RerunSink  # noqa: E402
-from tvda_mj.sinks.recorder import prestarted  # noqa: E402
+from tvda_mj.sinks.recorder import take_prestarted  # noqa: E402
 from tvda_mj.sinks.recording_process import (ForkedRerunSink, RecordingOpenError,  # noqa: E402
                                              can_fork)
 
@@ -123,12 +123,14 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
         kwargs = dict(recording_name=scenario.name, spawn=options.spawn,
                       connect_url=options.connect_url, model=plant.model,
                       kind=layout_kind(scenario), spin_slowdown=options.spin_slowdown)
-        try:  # a file only: in a writer process (before any thread starts), beside the steps
-            if (not options.recorder_process or options.spawn or options.connect_url
-                    or not (can_fork() or prestarted("rrd"))):
+        try:  # a file only: in a writer process (prestarted, or forked where that is safe)
+            writer = (take_prestarted("rrd") if options.recorder_process and not options.spawn
+                      and not options.connect_url else None)
+            if writer is None and not (options.recorder_process and not options.spawn
+                                       and not options.connect_url and can_fork()):
                 rerun_sink = RerunSink(path, columns, **kwargs)  # a bad URL fails here
             else:
-                rerun_sink = ForkedRerunSink(path, columns, **kwargs)
+                rerun_sink = ForkedRerunSink(path, columns, process=writer, **kwargs)
         except Exception as err:  # noqa: BLE001 - e.g. a bad --connect URL: nothing is written
             _discard(run_dir, sinks)
             raise ScenarioError(_open_error(options, err)) from None
@@ -136,8 +138,10 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
         if rerun_sink.wants_snapshots:
             observers.append(rerun_sink)
     try:  # the recorder child is running: a failure before the loop closes and reaps it
-        csv_sink = ForkedCsvSink if options.recorder_process and prestarted("csv") else CsvSink
-        sinks.insert(0, csv_sink(run_dir / "telemetry.csv", columns))  # first, as always
+        writer = take_prestarted("csv") if options.recorder_process else None
+        csv_path = run_dir / "telemetry.csv"
+        sinks.insert(0, ForkedCsvSink(csv_path, columns, writer) if writer is not None
+                     else CsvSink(csv_path, columns))  # first, as always
         data = plant.data
         dt, n_steps, every = scenario.timestep_s, scenario.n_steps, scenario.log_every_steps
         checkpoint_steps = {min(n_steps, round(t / dt)) for t in scenario.summary_times_s}
@@ -217,12 +221,10 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
         message = f"error at t = {step * dt:.6g} s: {type(err).__name__}: {err}"
         error_trace = traceback.format_exc()
     finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
         progress.done()
         t_close = clock()
-        for sink in sinks:
-            try:
+        for sink in sinks:  # SIGINT / SIGTERM still only noted: the files and summary.json
+            try:           # are finished (the writer processes ignore both anyway)
                 sink.close()
             except RecordingOpenError as err:  # the recording never opened: as if at open
                 open_failed = err
@@ -231,6 +233,8 @@ def run(scenario: Scenario, options: RunOptions) -> RunResult:
                     status, error_trace = "error", traceback.format_exc()
                     what = getattr(sink, "path", None) or "the recording"
                     message = f"cannot write {what}: {err}"
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
     if open_failed is not None:
         _discard(run_dir, sinks)
         raise ScenarioError(_open_error(options, open_failed)) from None

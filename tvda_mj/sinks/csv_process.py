@@ -14,14 +14,16 @@ from typing import Sequence
 
 from tvda_mj.sinks.csv_file import header
 from tvda_mj.sinks.forked_sink import ForkedSink
+from tvda_mj.sinks.recorder import WriterProcess
 
 
 class ForkedCsvSink(ForkedSink):
-    """A CsvSink whose rows a writer process formats and writes (CsvFile). The file and its
-    header are made here, so that a path that cannot be written fails at once, as for
-    CsvSink. close() returns once the file is complete."""
+    """A CsvSink whose rows a writer process formats and writes (CsvFile; `process`, else a
+    fork). The file and its header are made here, so that a path that cannot be written
+    fails at once, as for CsvSink; a later failure of the child is close()'s error.
+    close() returns once the file is complete."""
 
-    def __init__(self, path: Path, columns: Sequence[str]):
+    def __init__(self, path: Path, columns: Sequence[str], process: WriterProcess | None = None):
         with open(path, "wb") as f:
             f.write(header(columns))
-        super().__init__("csv", path, columns)
+        super().__init__("csv", path, columns, process=process)

@@ -2,13 +2,16 @@
 
 The parent copies each row (and pose snapshot, for a sink that draws them) into a slot
 of memory it shares with the child (tvda_mj.sinks.slot_ring) and, every NOTIFY_SLOTS
-slots, tells the child how many are filled: nothing is pickled but the sink's arguments
-(once), no thread, no wait, unless the ring is full (then it waits for the child, which
-never reads a slot being written). The child makes on its own sink the same calls, in
-the same order, as the run would have made: the file's content is the same. The child
-reports at once when its sink cannot be opened; the parent sees it at its next
-notification (`open_error` raised from write or observe) or at close. Where a fork is
-safe is the caller's to judge (tvda_mj.sinks.recorder.can_fork).
+slots, tells the child how many are filled: no row or snapshot is pickled (the sink's
+arguments are, once, and the messages are small pickled tuples), no thread, no wait,
+unless the ring is full (then it waits for the child, which never reads a slot being
+written). The child replays the slots on its own sink in blocks (write_rows, then
+observe_batch, for the slots told of together: the same buffers, values and flushes
+as one call a row) and, while it waits for more, sends what it has buffered
+(send_buffered): the file's content is the same as the run's own sink would write. A
+child that cannot open a recording says so at once; the parent sees it at its next
+notification (`open_error` raised from write or observe); any other failure is
+close()'s. Where a fork is safe is the caller's to judge (recorder.can_fork).
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from tvda_mj.plants.snapshot import PoseSnapshot
-from tvda_mj.sinks.recorder import REGION_BYTES, WriterProcess, take_prestarted
+from tvda_mj.sinks.recorder import REGION_BYTES, WriterProcess
 from tvda_mj.sinks.slot_ring import SlotRing, snapshot_shapes
 
 NOTIFY_SLOTS = 256
@@ -32,23 +35,28 @@ class ForkedSink:
     as the sink itself.
 
     Args:
-        role: which child: the prestarted one of this role, else a new fork.
+        role: which child (tvda_mj.sinks.recorder.ROLES).
         path, columns, **kwargs: the child's sink's arguments (pickled once).
+        process: the child to use (e.g. a prestarted one: take_prestarted); None: fork one
+            now (the caller has checked that a fork is safe: can_fork).
         wants_snapshots: whether `observe` carries pose snapshots.
-        open_error: the exception raised when the child cannot open its sink.
+        open_error: raised, as soon as the child reports it, when the child cannot open
+            its sink (the run stops as if at open); None: reported at close like any later
+            failure of the child.
 
     Raises:
-        open_error: the arguments do not fit the shared memory (REGION_BYTES), or the
-            child has gone before it was given them.
+        open_error (or RuntimeError): the arguments do not fit the shared memory
+            (REGION_BYTES), or the child has gone before it was given them.
     """
 
     def __init__(self, role: str, path: Path, columns: Sequence[str], *,
-                 wants_snapshots: bool = False, open_error: type = RuntimeError,
-                 **kwargs: Any):
+                 process: WriterProcess | None = None, wants_snapshots: bool = False,
+                 open_error: type | None = None, **kwargs: Any):
         self.path = path
         self.wants_snapshots = wants_snapshots
-        self._open_error = open_error
-        self._process = take_prestarted(role) or WriterProcess(role)
+        self._open_error = open_error or RuntimeError
+        self._stop_on_open_error = open_error is not None
+        self._process = process or WriterProcess(role)
         try:
             self._open(path, columns, kwargs)
         except BaseException:
@@ -148,12 +156,13 @@ class ForkedSink:
 
     def _notify(self) -> None:
         """Tell the child how many slots are complete, and read what it has said."""
-        if not self._process.channel.tell("filled", self._slot):
-            self._stopped = True
-            return
-        self._notified = self._slot
-        for message in self._process.channel.poll():
+        sent = self._process.channel.tell("filled", self._slot)
+        if sent:
+            self._notified = self._slot
+        for message in self._process.channel.poll():  # a child that has gone: its last words
             self._take(message)
+        if not sent:
+            self._stopped = True
 
     def _take(self, message: tuple | None) -> None:
         """A message of the child: its progress, or its failure. One to open its sink is
@@ -165,7 +174,7 @@ class ForkedSink:
             self._consumed = message[1]
         elif message[0] == "error":
             self._error = message[1:]
-            if message[1] == "open":
+            if message[1] == "open" and self._stop_on_open_error:
                 raise self._open_error(message[2])
 
     def close(self) -> None:

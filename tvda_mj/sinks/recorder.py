@@ -112,15 +112,11 @@ class Channel:
             return False
 
     def waiting(self) -> bool:
-        """Whether a message has arrived that receive() has not returned yet."""
-        if self._frames_ready():
+        """Whether more has arrived than receive() has returned (a message, or part of one)."""
+        if self._inbox:
             return True
         readable, _, _ = select.select([self.sock], [], [], 0.0)
         return bool(readable)
-
-    def _frames_ready(self) -> bool:
-        return (len(self._inbox) >= _LENGTH_BYTES and len(self._inbox) >= _LENGTH_BYTES
-                + int.from_bytes(self._inbox[:_LENGTH_BYTES], "little"))
 
     def end_output(self) -> None:
         """Nothing more will be sent (the other side reads end of file)."""
@@ -140,14 +136,20 @@ class WriterProcess:
         self.role = role
         self.region = mmap.mmap(-1, REGION_BYTES, flags=mmap.MAP_SHARED)
         parent_sock, child_sock = socket.socketpair()
+        signals = {signal.SIGINT, signal.SIGTERM}
+        blocked = signal.pthread_sigmask(signal.SIG_BLOCK, signals)  # none in between
         pid = os.fork()
         if pid == 0:  # the child: never returns
             parent_sock.close()
-            _child(role, Channel(child_sock), self.region)
+            for other in list(_live):  # the other children's channels are not this one's
+                other.channel.sock.close()
+            _child(role, Channel(child_sock), self.region, blocked)
+        signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
         child_sock.close()
         self.pid = pid
         self.channel = Channel(parent_sock)
         self._exit_code: int | None = None
+        _live.add(self)
 
     def alive(self) -> bool:
         """Whether the child is still running (one that has ended is reaped)."""
@@ -157,7 +159,7 @@ class WriterProcess:
         if pid == 0:
             return True
         self._exit_code = os.waitstatus_to_exitcode(status)
-        self.channel.sock.close()
+        self._closed()
         return False
 
     def wait(self) -> int:
@@ -165,8 +167,12 @@ class WriterProcess:
         if self._exit_code is None:
             _, status = os.waitpid(self.pid, 0)
             self._exit_code = os.waitstatus_to_exitcode(status)
-            self.channel.sock.close()
+            self._closed()
         return self._exit_code
+
+    def _closed(self) -> None:
+        self.channel.sock.close()
+        _live.discard(self)
 
     def kill(self) -> None:
         """Stop the child at once (one that has not been given a file, or one that must not
@@ -180,6 +186,7 @@ class WriterProcess:
 
 
 _prestarted: dict[str, WriterProcess] = {}
+_live: set[WriterProcess] = set()  # children not reaped yet (a new child closes their channels)
 
 
 def prestart(roles: tuple[str, ...]) -> None:
@@ -191,11 +198,6 @@ def prestart(roles: tuple[str, ...]) -> None:
             if not _prestarted:
                 atexit.register(_kill_unused)
             _prestarted[role] = WriterProcess(role)
-
-
-def prestarted(role: str) -> bool:
-    """Whether a child of this role was prestarted and not taken yet."""
-    return role in _prestarted
 
 
 def take_prestarted(role: str) -> WriterProcess | None:
@@ -211,13 +213,16 @@ def _kill_unused() -> None:
     _prestarted.clear()
 
 
-def _child(role: str, channel: Channel, region: mmap.mmap) -> None:
+def _child(role: str, channel: Channel, region: mmap.mmap, mask: set) -> None:
     """The writer process: never returns (os._exit, so that no atexit handler and no
-    flush of the parent's inherited buffers runs here)."""
+    flush of the parent's inherited buffers runs here). It is forked with SIGINT and
+    SIGTERM blocked, ignores them (Ctrl-C reaches the whole group: the parent decides
+    when to stop), then restores the parent's mask."""
     code = 1
     try:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole group:
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)  # the parent decides when to stop
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
         code = _serve(role, channel, region)
     except BaseException:  # noqa: BLE001 - the parent sees the exit code
         code = 1
@@ -228,9 +233,11 @@ def _child(role: str, channel: Channel, region: mmap.mmap) -> None:
 def _serve(role: str, channel: Channel, region: mmap.mmap) -> int:
     """Import what the role needs (beside the parent), wait for the sink's arguments
     ("open": their pickled size in the region and where the ring starts), open the sink,
-    then replay the slots the parent reports "filled" (after their "layout") and answer
-    how many are "consumed"; at end of file close the sink. Failures go to the parent as
-    ("error", stage, reason), stage "open", "write" or "close"."""
+    then replay the slots the parent reports "filled" (after their "layout"; in blocks,
+    SlotRing.batches) and answer how many are "consumed"; whenever no message waits,
+    send what the sink has buffered (send_buffered); at end of file close the sink.
+    Failures go to the parent as ("error", stage, reason), stage "open", "write" or
+    "close"."""
     os.environ.setdefault("MUJOCO_GL", "disable")  # in case anything imports MuJoCo
     stage = "open"
     try:

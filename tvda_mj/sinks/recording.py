@@ -69,10 +69,8 @@ class RerunSink:
             self.scene.record(t_s, snapshot)
 
     def write(self, row: np.ndarray) -> None:
-        """Buffer one row; send a column chunk when the buffer is full."""
-        self._rows.append(row.copy())
-        if len(self._rows) >= self._chunk_rows:
-            self.flush()
+        """Buffer one row (copied); send a column chunk when the buffer is full."""
+        self.write_rows(row[None].copy())
 
     def write_rows(self, rows: np.ndarray) -> None:
         """write() each row of a block (rows (k, columns), kept: pass a copy)."""

@@ -52,6 +52,7 @@ if TYPE_CHECKING:
     import mujoco
 
 ROOT = "scene"
+_SNAPSHOT_FIELDS = tuple(PoseSnapshot.__dataclass_fields__)
 
 GROUPS = (0, 1, 2)
 """Geom groups drawn (MuJoCo's viewer shows 0-2 by default; the tyre collision
@@ -120,7 +121,8 @@ class SceneLogger:
         bodies: MuJoCo body names to draw; None: every body with a drawable geom.
         path_body: body whose subtree centre of mass is the path (the car's CG for
             "chassis"); None, or a name the model lacks, logs no path.
-        path_period_s: the path strip is re-sent (whole, so far) every this much sim time.
+        path_period_s: the path strip is re-sent (whole, so far) every this much sim time
+            (and at every chunk_rows-th pose and the last one).
         chunk_rows: record() sends by itself when this many rows are buffered.
         spin_markers: add a radial stripe to the cylinders of spinning bodies.
 
@@ -189,7 +191,7 @@ class SceneLogger:
             pb = model.body_id(path_body)
             self._path_body = pb if pb >= 0 else None
         self._path_points = np.zeros((0, 3))  # every pose's CG so far
-        self._path_times: list[float] = []
+        self._path_last_t = 0.0  # the last pose's time
         self._path_sent = 0  # poses whose path strip has been sent (the path up to them)
         self._path_next_t = -np.inf
 
@@ -289,22 +291,9 @@ class SceneLogger:
     def record(self, t_s: float, snapshot: PoseSnapshot) -> None:
         """Buffer the world pose of every drawn body (and the CG) at sim time t_s, and the
         tyre force arrows when the snapshot has them."""
-        i = self._rows
-        ids = self._tracked
-        self._t[i] = t_s
-        self._pos[i] = snapshot.body_pos[ids]
-        self._quat[i] = snapshot.body_quat[ids]
-        if len(self._spin_qadr):
-            self._q[i] = snapshot.qpos[self._spin_qadr]
-            self._qd[i] = snapshot.qvel[self._spin_vadr]
-        if self._path_body is not None:
-            self._cg[i] = snapshot.subtree_com[self._path_body]
-        self._rows = i + 1
-        if self._rows >= self.chunk_rows:
-            self._flush_poses()
-        if snapshot.tire_points is not None:
-            self.record_tire_forces(t_s, snapshot.tire_points, snapshot.tire_forces,
-                                    snapshot.tire_static_load_N)
+        fields = {name: None if getattr(snapshot, name) is None
+                  else getattr(snapshot, name)[None] for name in _SNAPSHOT_FIELDS}
+        self.record_batch(np.array([t_s]), fields)
 
     def record_batch(self, times_s: np.ndarray, fields: dict[str, np.ndarray | None]) -> None:
         """record() each of k snapshots, given as their PoseSnapshot fields stacked (k, ...);
@@ -438,7 +427,7 @@ class SceneLogger:
         every chunk_rows-th pose and at the last pose (final)."""
         start = len(self._path_points)
         self._path_points = np.concatenate((self._path_points, cg))
-        self._path_times.extend(t.tolist())
+        self._path_last_t = float(t[-1])
         strips, times = [], []
         for k in range(len(t)):
             if (t[k] >= self._path_next_t or (start + k + 1) % self.chunk_rows == 0
@@ -459,7 +448,7 @@ class SceneLogger:
         if self._path_body is not None and n and self._path_sent < n:
             self._path_sent = n
             rr.send_columns(f"{ROOT}/path", indexes=[rr.TimeColumn(
-                TIMELINE, duration=[self._path_times[-1]])], columns=rr.LineStrips3D.columns(
+                TIMELINE, duration=[self._path_last_t])], columns=rr.LineStrips3D.columns(
                 strips=[self._path_points]), recording=self.rec)
 
     def _flush_tires(self) -> None:

@@ -49,12 +49,14 @@ For the bench rig (scenarios/torque_split.toml) and the car
   can do (FLOOR_COMMANDS: start Python; import MuJoCo and numpy, which every
   `tvda run` needs; import Rerun, which the writer of its recording needs), each
   with its ratio to the bare physics: what no change of tvda's own can go below;
-  `paired_ratio` (the targets' figures): each of recording, no_rrd, loop and
-  loop_no_rrd against the bare physics measured again just before each repeat
-  (`paired_bare_physics_s`), the median over the repeats. This machine's speed
-  moves by up to 1.5x for seconds at a time (a bare mj_step of 13 or 20 us
-  from one process to the next), so a ratio of two figures measured far apart
-  moves with it; a pair measured together does not.
+  `paired_ratio` (beside the targets, which are judged on the ratios above):
+  each of recording, no_rrd, loop and loop_no_rrd against the bare physics
+  measured again right before each process (`paired_bare_physics_s`, per
+  kind), the median over the repeats. This machine's speed moves by up to 1.5x
+  for seconds at a time (a bare mj_step of 13 or 20 us from one process to the
+  next): a pair measured together moves with it more than the yardstick and a
+  process minutes apart, but the bare steps run in the bench's process, not in
+  the run's, so it is a diagnostic, not the verdict.
 
 The targets are benchmarks, not tests. On a machine shared with other work the
 absolute figures move; the ratios, taken within one bench run, move less.
@@ -214,23 +216,24 @@ def _process_times(scenario: Scenario, repeats: int,
     and without the recording, and of the floor processes (FLOOR_COMMANDS), all interleaved;
     the fastest of each `tvda run`; the recording runs' summary wall_s (and the breakdown of
     the median one) and the --no-rrd runs' wall_s; and `paired_ratio`, the median over the
-    repeats of each figure against the bare physics measured (`bare_physics()`, s) just
-    before that repeat: this machine's speed moves by up to 1.5x for seconds at a time,
-    and a pair measured together moves with it."""
+    repeats of each figure against the bare physics measured (`bare_physics()`, s) right
+    before that process: this machine's speed moves by up to 1.5x for seconds at a time,
+    and a pair measured together moves with it more than two figures minutes apart."""
     command = tvda_command() + ["run", str(SCENARIO_DIR / SCENARIOS["vehicle"]), "--force",
                                 "--no-progress"]
     env = dict(os.environ, MUJOCO_GL="disable")  # as a tvda run imports MuJoCo
     walls: dict[str, list[float]] = {"recording": [], "no_rrd": []}
     floors: dict[str, list[float]] = {name: [] for name in FLOOR_COMMANDS}
     loops: dict[str, list[float]] = {"recording": [], "no_rrd": []}
-    breakdowns, bare = [], []
+    breakdowns: list[dict[str, float]] = []
+    bare: dict[str, list[float]] = {"recording": [], "no_rrd": []}
     with tempfile.TemporaryDirectory(prefix="tvda_bench_process_") as tmp:
         for _ in range(repeats):
-            bare.append(bare_physics())
             for name, code in FLOOR_COMMANDS.items():
                 floors[name].append(_timed_process([sys.executable, "-c", code], env))
             for mode, extra in (("recording", []), ("no_rrd", ["--no-rrd"])):
                 out = Path(tmp) / mode
+                bare[mode].append(bare_physics())
                 walls[mode].append(_timed_process(command + ["--out", str(out)] + extra))
                 summary = json.loads((out / scenario.name / "summary.json").read_text())
                 loops[mode].append(summary["wall_s"])
@@ -248,11 +251,12 @@ def _process_times(scenario: Scenario, repeats: int,
             "fastest_s": {mode: min(v) for mode, v in walls.items()},
             "floor_s": {name: statistics.median(v) for name, v in floors.items()},
             "paired_bare_physics_s": bare,
-            "paired_ratio": {key: statistics.median(v / b for v, b in zip(values, bare))
-                             for key, values in (("recording", walls["recording"]),
-                                                 ("no_rrd", walls["no_rrd"]),
-                                                 ("loop", loops["recording"]),
-                                                 ("loop_no_rrd", loops["no_rrd"]))}}
+            "paired_ratio": {key: statistics.median(v / b for v, b in zip(values, bare[mode]))
+                             for key, mode, values in (
+                                 ("recording", "recording", walls["recording"]),
+                                 ("no_rrd", "no_rrd", walls["no_rrd"]),
+                                 ("loop", "recording", loops["recording"]),
+                                 ("loop_no_rrd", "no_rrd", loops["no_rrd"]))}}
 
 
 def _env_step_times_us(repeats: int, episode_s: float = 4.0) -> tuple[float, float]:
@@ -355,13 +359,13 @@ def run_benchmark(steps: int = 5000, repeats: int = 7, run_repeats: int = 3,
             v["real_time_factor"], VEHICLE_REAL_TIME_FACTOR_MIN, "min"),
         "process_recording_ratio": _target(
             f"`tvda run {stem}` process <= {PROCESS_RECORDING_RATIO_MAX:g} x its bare physics",
-            process["paired_ratio"]["recording"], PROCESS_RECORDING_RATIO_MAX, "max"),
+            process["recording_ratio"], PROCESS_RECORDING_RATIO_MAX, "max"),
         "process_no_rrd_ratio": _target(
             f"the same with --no-rrd <= {PROCESS_NO_RRD_RATIO_MAX:g} x its bare physics",
-            process["paired_ratio"]["no_rrd"], PROCESS_NO_RRD_RATIO_MAX, "max"),
+            process["no_rrd_ratio"], PROCESS_NO_RRD_RATIO_MAX, "max"),
         "process_loop_ratio": _target(
             f"its run() (summary wall_s) <= {PROCESS_LOOP_RATIO_MAX:g} x its bare physics",
-            process["paired_ratio"]["loop"], PROCESS_LOOP_RATIO_MAX, "max"),
+            process["loop_ratio"], PROCESS_LOOP_RATIO_MAX, "max"),
     }
     return result
 
@@ -404,7 +408,7 @@ def format_benchmark(result: dict) -> str:
                        for name, v in p["floor_s"].items())
     lines.append(f"  floors, python -c: {floors}")
     r = p["paired_ratio"]
-    lines.append(f"  paired with the bare physics measured before each repeat (the targets): "
+    lines.append(f"  paired with the bare physics measured right before each process: "
                  f"recording {r['recording']:.2f} x, --no-rrd {r['no_rrd']:.2f} x, run() "
                  f"{r['loop']:.2f} x, run() of --no-rrd {r['loop_no_rrd']:.2f} x")
     parts = ", ".join(f"{k} {v:.0f}" for k, v in p["whole_run_ms"].items())
