@@ -143,9 +143,9 @@ def test_forked_recorder_records_what_a_recording_opened_in_place_records(run_di
 
 
 def test_the_cars_recording_from_its_writer_process_is_the_one_made_in_place(tmp_path):
-    """The car for 12 s (1201 rows: past a 1000-row chunk, the writer sending what it has
-    whenever it waits) through `tvda run`, against run() with the RerunSink in place: the
-    same rows, poses, tyre arrows and CG path strips."""
+    """The car for 12 s (1201 rows: past a 1000-row chunk; replayed in blocks) through
+    `tvda run`, against run() with the RerunSink in place: the same rows, poses, tyre
+    arrows and CG path strips."""
     from tvda_mj.config.scenario import load_scenario
     from tvda_mj.run.loop import RunOptions, run
 
@@ -164,38 +164,6 @@ def test_the_cars_recording_from_its_writer_process_is_the_one_made_in_place(tmp
     in_place = _content(result.run_dir / "recording.rrd")
     assert {k[1] for k in forked} >= {"/scene/path", "/scene/tire_forces"}
     assert forked == in_place
-
-
-def test_sending_what_is_buffered_early_leaves_the_recording_as_it_is(tmp_path):
-    """The car's 1201 rows and snapshots into two RerunSinks, one told to send what it has
-    every 37 rows (as an idle writer process does): the same content, path strips and
-    1000-row chunk ends included."""
-    from conftest import vehicle_scenario
-    from tvda_mj.plants.vehicle import VehiclePlant
-    from tvda_mj.sinks.recording import RerunSink
-
-    plant = VehiclePlant(vehicle_scenario(duration_s=12.1, initial_speed_kmh=40.0,
-                                          inputs={"steering_wheel_angle_deg": [[0, 0],
-                                                                               [1, 30]]}))
-    columns = ["time_s", *plant.channels]
-    sinks = [RerunSink(tmp_path / f"{name}.rrd", columns, recording_name="x",
-                       model=plant.model) for name in ("whole", "early")]
-    row = np.zeros(len(columns))
-    for i in range(1201):
-        plant.advance_steps(10 * i, 10)
-        row[0] = 0.01 * (i + 1)
-        plant.read(row[1:])
-        snapshot = plant.snapshot()
-        for sink in sinks:
-            sink.write(row)
-            sink.observe(row[0], snapshot)
-        if i % 37 == 36:
-            sinks[1].send_buffered()
-    for sink in sinks:
-        sink.close()
-    whole, early = _content(tmp_path / "whole.rrd"), _content(tmp_path / "early.rrd")
-    assert len(whole[(False, "/scene/path", False)]) > 48  # every 0.25 s and the chunk ends
-    assert early == whole
 
 
 def test_wall_breakdown_parts_are_exclusive_and_add_up_to_wall_s(run_dir):

@@ -115,9 +115,6 @@ class CsvFile:
         for row in rows:
             self.write(row)
 
-    def send_buffered(self) -> None:
-        """Nothing: rows are written in whole blocks (the last one at close)."""
-
     def close(self) -> None:
         """Write the rows left and close."""
         if self._file.closed:

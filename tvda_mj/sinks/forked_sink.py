@@ -7,8 +7,7 @@ arguments are, once, and the messages are small pickled tuples), no thread, no w
 unless the ring is full (then it waits for the child, which never reads a slot being
 written). The child replays the slots on its own sink in blocks (write_rows, then
 observe_batch, for the slots told of together: the same buffers, values and flushes
-as one call a row) and, while it waits for more, sends what it has buffered
-(send_buffered): the file's content is the same as the run's own sink would write. A
+as one call a row): the file is the one the run's own sink would write. A
 child that cannot open a recording says so at once; the parent sees it at its next
 notification (`open_error` raised from write or observe); any other failure is
 close()'s. Where a fork is safe is the caller's to judge (recorder.can_fork).

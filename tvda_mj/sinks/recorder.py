@@ -27,7 +27,6 @@ import atexit
 import mmap
 import os
 import pickle
-import select
 import signal
 import socket
 import sys
@@ -110,13 +109,6 @@ class Channel:
             return True
         except OSError:
             return False
-
-    def waiting(self) -> bool:
-        """Whether more has arrived than receive() has returned (a message, or part of one)."""
-        if self._inbox:
-            return True
-        readable, _, _ = select.select([self.sock], [], [], 0.0)
-        return bool(readable)
 
     def end_output(self) -> None:
         """Nothing more will be sent (the other side reads end of file)."""
@@ -234,8 +226,7 @@ def _serve(role: str, channel: Channel, region: mmap.mmap) -> int:
     """Import what the role needs (beside the parent), wait for the sink's arguments
     ("open": their pickled size in the region and where the ring starts), open the sink,
     then replay the slots the parent reports "filled" (after their "layout"; in blocks,
-    SlotRing.batches) and answer how many are "consumed"; whenever no message waits,
-    send what the sink has buffered (send_buffered); at end of file close the sink.
+    SlotRing.batches) and answer how many are "consumed"; at end of file close the sink.
     Failures go to the parent as ("error", stage, reason), stage "open", "write" or
     "close"."""
     os.environ.setdefault("MUJOCO_GL", "disable")  # in case anything imports MuJoCo
@@ -276,8 +267,6 @@ def _serve(role: str, channel: Channel, region: mmap.mmap) -> int:
                     sink.observe_batch(times_s, fields)
             done = message[1]
             channel.tell("consumed", done)
-            if not channel.waiting():  # idle until the next rows: send what is buffered now,
-                sink.send_buffered()  # not all of it after the run's end
         stage = "close"
         sink.close()
     except Exception as err:  # noqa: BLE001 - the parent reports it

@@ -99,12 +99,6 @@ class RerunSink:
             rr.send_columns(f"{ENTITY_ROOT}/{name}", indexes=[times],
                             columns=rr.Scalars.columns(scalars=block[:, j]), recording=self.rec)
 
-    def send_buffered(self) -> None:
-        """Send the buffered rows and poses now (the same content, in smaller chunks)."""
-        if self.scene is not None:
-            self.scene.send_buffered()
-        self.flush()
-
     def close(self) -> None:
         """Send what is left and flush the recording to its sinks."""
         if self.scene is not None:

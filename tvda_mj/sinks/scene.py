@@ -122,7 +122,7 @@ class SceneLogger:
         path_body: body whose subtree centre of mass is the path (the car's CG for
             "chassis"); None, or a name the model lacks, logs no path.
         path_period_s: the path strip is re-sent (whole, so far) every this much sim time
-            (and at every chunk_rows-th pose and the last one).
+            (and at the last pose of each chunk_rows-row chunk and of the run).
         chunk_rows: record() sends by itself when this many rows are buffered.
         spin_markers: add a radial stripe to the cylinders of spinning bodies.
 
@@ -191,8 +191,6 @@ class SceneLogger:
             pb = model.body_id(path_body)
             self._path_body = pb if pb >= 0 else None
         self._path_points = np.zeros((0, 3))  # every pose's CG so far
-        self._path_last_t = 0.0  # the last pose's time
-        self._path_sent = 0  # poses whose path strip has been sent (the path up to them)
         self._path_next_t = -np.inf
 
         n, cap = len(self._tracked), self.chunk_rows
@@ -335,17 +333,9 @@ class SceneLogger:
             self._flush_tires()
 
     def flush(self) -> None:
-        """Send everything buffered (poses, path, tyre arrows), the path up to the last pose
-        recorded. Call before the recording's disconnect (RerunSink.close())."""
-        self._flush_poses(final=True)
-        self._finish_path()
-        self._flush_tires()
-
-    def send_buffered(self) -> None:
-        """Send the buffered poses and tyre arrows now (between chunks: a writer process
-        that is idle). The recording's content is the same as without: the path strips
-        still end where chunk_rows-row chunks and the time steps of path_period_s say."""
-        self._flush_poses(final=False)
+        """Send everything buffered (poses, path, tyre arrows). Call before the recording's
+        disconnect (RerunSink.close())."""
+        self._flush_poses()
         self._flush_tires()
 
     def display_poses(self) -> tuple[np.ndarray, np.ndarray]:
@@ -405,7 +395,7 @@ class SceneLogger:
         hint = self._q[:n, col] - m.qpos0[m.jnt_qposadr[j]] - self._qd[:n, col] * m.timestep
         return measured + 2.0 * np.pi * np.round((hint - measured) / (2.0 * np.pi))
 
-    def _flush_poses(self, final: bool = False) -> None:
+    def _flush_poses(self) -> None:
         n = self._rows
         if n == 0:
             return
@@ -418,38 +408,24 @@ class SceneLogger:
                                                            quaternion=_xyzw(quat[:, i])),
                             recording=self.rec)
         if self._path_body is not None:
-            self._send_path(self._t[:n], self._cg[:n], final)
+            self._send_path(self._t[:n], self._cg[:n])
         self.rows_sent += n
         self._rows = 0
 
-    def _send_path(self, t: np.ndarray, cg: np.ndarray, final: bool) -> None:
-        """The path so far as one strip at every path_period_s of sim time, at the end of
-        every chunk_rows-th pose and at the last pose (final)."""
+    def _send_path(self, t: np.ndarray, cg: np.ndarray) -> None:
+        """The path so far as one strip at every path_period_s of sim time and at the last
+        pose of each flush (every chunk_rows-th pose, and the last one)."""
         start = len(self._path_points)
         self._path_points = np.concatenate((self._path_points, cg))
-        self._path_last_t = float(t[-1])
         strips, times = [], []
         for k in range(len(t)):
-            if (t[k] >= self._path_next_t or (start + k + 1) % self.chunk_rows == 0
-                    or (final and k == len(t) - 1)):
+            if t[k] >= self._path_next_t or k == len(t) - 1:
                 strips.append(self._path_points[:start + k + 1])
                 times.append(t[k])
-                self._path_sent = start + k + 1
                 if t[k] >= self._path_next_t:
                     self._path_next_t = t[k] + self.path_period_s
-        if strips:
-            rr.send_columns(f"{ROOT}/path", indexes=[rr.TimeColumn(TIMELINE, duration=times)],
-                            columns=rr.LineStrips3D.columns(strips=strips), recording=self.rec)
-
-    def _finish_path(self) -> None:
-        """The strip at the last pose, where the buffered poses were sent before (by
-        send_buffered) without it."""
-        n = len(self._path_points)
-        if self._path_body is not None and n and self._path_sent < n:
-            self._path_sent = n
-            rr.send_columns(f"{ROOT}/path", indexes=[rr.TimeColumn(
-                TIMELINE, duration=[self._path_last_t])], columns=rr.LineStrips3D.columns(
-                strips=[self._path_points]), recording=self.rec)
+        rr.send_columns(f"{ROOT}/path", indexes=[rr.TimeColumn(TIMELINE, duration=times)],
+                        columns=rr.LineStrips3D.columns(strips=strips), recording=self.rec)
 
     def _flush_tires(self) -> None:
         if not self._tire_t:
