@@ -255,23 +255,30 @@ def _twin_motor_yaw_controller():
     return p, make_yaw_controller(p, 0.01)
 
 
-@pytest.mark.parametrize("main_Nm", [0.0, 300.0, -300.0, 370.0, 400.0])
-def test_twin_motor_yaw_capacity_is_what_the_driver_torque_leaves_of_the_motors(main_Nm):
-    """twin_motor: each motor carries half the driver's torque, so the largest wheel-torque
-    difference is 2 i1 i2 (T_peak - |T_main| / 2), floored at 0, with both motors at
-    standstill (envelope = peak torque): 3330 N m at 0, 630 N m at +-300 N m, none at
-    370 N m and beyond."""
+def _twin_motor_limit_at_standstill(main_Nm: float):
+    """The params and the twin-motor yaw controller's torque-difference limit after one
+    step at 20 m/s with both motors at standstill (envelope = peak torque)."""
     from tvda_mj.plants.signals import Sensors
     p, ctrl = _twin_motor_yaw_controller()
-    d = p.driveline
     w = 20.0 / p.vehicle.wheel_radius_m
     sensors = Sensors(t_s=0.0, yaw_rate_rad_s=0.0, longitudinal_accel_m_s2=0.0,
                       lateral_accel_m_s2=0.0, wheel_speed_rad_s=(w, w, w, w),
                       steering_wheel_angle_rad=0.0, main_motor_speed_rad_s=0.0,
                       tv_motor_speed_rad_s=0.0, vehicle_speed_m_s=20.0)
     ctrl.step(sensors, main_Nm)
+    return p, ctrl.last.tv_motor_limit_Nm
+
+
+@pytest.mark.parametrize("main_Nm", [0.0, 300.0, -300.0, 370.0, 400.0])
+def test_twin_motor_yaw_capacity_is_what_the_driver_torque_leaves_of_the_motors(main_Nm):
+    """twin_motor: each motor carries half the driver's torque, so the largest wheel-torque
+    difference is 2 i1 i2 (T_peak - |T_main| / 2), floored at 0, with both motors at
+    standstill (envelope = peak torque): 3330 N m at 0, 630 N m at +-300 N m, none at
+    370 N m and beyond."""
+    p, limit_Nm = _twin_motor_limit_at_standstill(main_Nm)
+    d = p.driveline
     expected = 2.0 * d.i1 * d.i2 * max(d.twin_motor_peak_torque_Nm - abs(main_Nm) / 2.0, 0.0)
-    assert ctrl.last.tv_motor_limit_Nm == pytest.approx(expected, rel=1e-12, abs=1e-9)
+    assert limit_Nm == pytest.approx(expected, rel=1e-12, abs=1e-9)
 
 
 def test_the_ecu_hands_the_driver_main_torque_to_the_yaw_controller():
@@ -292,13 +299,6 @@ def test_the_ecu_hands_the_driver_main_torque_to_the_yaw_controller():
 def test_twin_motor_capacity_in_numbers(main_Nm, capacity_Nm):
     """The docstring's figures, written out: 2 x 9 x (185 - |T_main| / 2) N m, floored at 0;
     3330 N m at rest is i1 i2 x Table 2's 370 N m main motor (two half motors)."""
-    from tvda_mj.plants.signals import Sensors
-    p, ctrl = _twin_motor_yaw_controller()
+    p, limit_Nm = _twin_motor_limit_at_standstill(main_Nm)
     assert p.driveline.i1 * p.driveline.i2 * p.main_motor.peak_torque_Nm == 3330.0
-    w = 20.0 / p.vehicle.wheel_radius_m
-    sensors = Sensors(t_s=0.0, yaw_rate_rad_s=0.0, longitudinal_accel_m_s2=0.0,
-                      lateral_accel_m_s2=0.0, wheel_speed_rad_s=(w, w, w, w),
-                      steering_wheel_angle_rad=0.0, main_motor_speed_rad_s=0.0,
-                      tv_motor_speed_rad_s=0.0, vehicle_speed_m_s=20.0)
-    ctrl.step(sensors, main_Nm)
-    assert ctrl.last.tv_motor_limit_Nm == pytest.approx(capacity_Nm, rel=1e-9, abs=1e-9)
+    assert limit_Nm == pytest.approx(capacity_Nm, rel=1e-9, abs=1e-9)

@@ -383,19 +383,18 @@ def test_executor_ray_without_ray_is_one_line_exit_2(tmp_path, capsys, monkeypat
 def test_unknown_executor_or_an_address_without_ray_is_exit_2(tmp_path, capsys, extra):
     args = ["sweep", str(SCENARIO), "--out", str(tmp_path / "out"), "--no-progress", *SHORT,
             "--grid", "params.driveline.k=3,4", *extra]
-    with pytest.raises(SystemExit) if extra[0] == "--executor" else _no_raise():
-        assert main(args) == 2
+    assert _exit_code(args) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and extra[1] in err
     assert not (tmp_path / "out").exists()
 
 
-class _no_raise:
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
+def _exit_code(args: list[str]) -> int:
+    """main's return code, or the code of its SystemExit (argparse refuses a choice so)."""
+    try:
+        return main(args)
+    except SystemExit as err:
+        return err.code
 
 
 def _with_sweep_table(tmp_path, table: str) -> Path:

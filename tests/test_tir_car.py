@@ -82,6 +82,23 @@ def test_scalar_forces_honour_camber_as_the_reference_does():
         assert got[1] != mf52_step.forces(row, k, a, 4000.0, 0.0, 1.0)[1]
 
 
+def test_the_cars_lateral_friction_scaling_gives_d_y_of_one_and_peaks_shifted_by_s_vy():
+    """README: tir_lmuy = 0.9562 brings the file's lateral peak factor D_y to 1.00 F_z at
+    the rear static load. The pure-slip extremes are then -D_y + S_Vy and D_y + S_Vy
+    (0.96 and 1.04 F_z), S_Vy = F_z (PVY1 + PVY2 dfz) LVY LMUY: MF 5.2's vertical shift,
+    written out (no camber)."""
+    scaled = SEDAN.with_values("SCALING_COEFFICIENTS", {"LMUX": 0.8539, "LMUY": 0.9562})
+    dfz = (FZ_REAR - 4850.0 * 0.81) / (4850.0 * 0.81)  # FNOMIN, LFZO of the file
+    d_y = (1.0489 - 0.18033 * dfz) * 0.9562 * FZ_REAR  # PDY1, PDY2
+    s_vy = FZ_REAR * (0.037318 - 0.010049 * dfz) * 1.0 * 0.9562  # PVY1, PVY2, LVY
+    assert d_y / FZ_REAR == pytest.approx(1.0, abs=5e-4)
+    _, low = mf52.peak_slip_angle(scaled, FZ_REAR)
+    _, high = mf52.peak_slip_angle(scaled, FZ_REAR, negative=True)
+    # the peak on a 20001-point grid over 45 deg: within 1e-6 of the flat top
+    assert (low, high) == (pytest.approx(-d_y + s_vy, rel=1e-6),
+                           pytest.approx(d_y + s_vy, rel=1e-6))
+
+
 def test_unloaded_wheel_gives_no_force():
     row = mf52_step.coefficient_row(SEDAN, True)
     assert mf52_step.forces(row, 0.1, 0.05, 0.0, 0.0, 1.0) == (0.0, 0.0, 0.0)
@@ -472,3 +489,18 @@ def test_the_sedan_cornering_stiffness_per_unit_load_is_the_readmes():
                     * SEDAN["LKY"]) / fz for fz in (FZ_FRONT, FZ_REAR)]
     assert per_load == pytest.approx([18.0, 17.4], abs=0.05)
 
+
+
+def test_the_sedan_slip_stiffness_per_unit_load_is_the_scenarios():
+    """K_x / F_z of the Sedan file at the car's static wheel loads, from MF 5.2's closed
+    form F_z (PKX1 + PKX2 dfz) exp(PKX3 dfz) LKX / F_z: 21.9 front and 22.4 rear, the
+    figures the *_tir scenarios quote (against eq. 26's 15.9)."""
+    fz0 = SEDAN["FNOMIN"] * SEDAN["LFZO"]
+    per_load = []
+    for fz in (FZ_FRONT, FZ_REAR):
+        dfz = (fz - fz0) / fz0
+        per_load.append((SEDAN["PKX1"] + SEDAN["PKX2"] * dfz) * math.exp(SEDAN["PKX3"] * dfz)
+                        * SEDAN["LKX"])
+    assert per_load == pytest.approx([21.9, 22.4], abs=0.05)
+    assert float(mf52.slip_stiffness(SEDAN, FZ_REAR)) / FZ_REAR == \
+        pytest.approx(per_load[1], rel=1e-12)

@@ -80,8 +80,9 @@ class AxleProbe:
 
 
 def driveline_warnings(dl: DrivelineParams) -> list[str]:
-    """The residual an i3 off the design criterion (eq. 8) causes, as a warning."""
-    if dl.i3_on_criterion:
+    """The residual an i3 off the design criterion (eq. 8) causes, as a warning (the TVDa
+    only: the other kinds have no TV gear unit)."""
+    if dl.kind != "tvda" or dl.i3_on_criterion:
         return []
     crit = theory.i3_design_criterion(dl.k, dl.i2)
     res = theory.total_torque_residual(1.0, dl.k, dl.i2, dl.i3)

@@ -326,7 +326,7 @@ class RigPlant:
         """Static warnings about the set-up (known before the run)."""
         p = self.params
         dl = p.driveline
-        out = driveline_warnings(dl) if self.kind == "tvda" else []
+        out = driveline_warnings(dl)
         out += torque_table_warnings(
             self.scenario.inputs, {"main_motor_torque_Nm": ("main_motor", p.main_motor),
                                    "tv_motor_torque_Nm": ("tv_motor", p.tv_motor)},

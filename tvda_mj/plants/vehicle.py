@@ -237,8 +237,15 @@ def tyre_mode_rad_s(params, axle: str = "front") -> float:
                                             v.cg_to_rear_axle_m)
     fz = front if axle == "front" else rear
     t = getattr(params, f"tire_{axle}")
-    stiffness = MU_MAX * fz * t.c_x * t.b_x / t.relaxation_length_x_m * v.wheel_radius_m ** 2
-    return math.sqrt(stiffness / v.wheel_inertia_kg_m2)
+    return spin_mode_rad_s(v, MU_MAX * fz * t.c_x * t.b_x, t.relaxation_length_x_m)
+
+
+def spin_mode_rad_s(vehicle, slip_stiffness_N: float, relaxation_length_m: float) -> float:
+    """Angular frequency of a tyre's transient-slip mode on the wheel's spin inertia:
+    sqrt(C_kappa / sigma R^2 / I_w), C_kappa the longitudinal slip stiffness (N per unit
+    slip), sigma its relaxation length."""
+    stiffness = slip_stiffness_N / relaxation_length_m * vehicle.wheel_radius_m ** 2
+    return math.sqrt(stiffness / vehicle.wheel_inertia_kg_m2)
 
 
 STABLE_SIDESLIP_DEG = 10.0
@@ -931,9 +938,9 @@ class VehiclePlant:
             if tir is None:
                 omega_axle = tyre_mode_rad_s(self.params, axle)
             else:
-                stiffness = (float(mf52.slip_stiffness(tir, self._static_load_N[wheel]))
-                             / self.tires.relax_x_m[wheel] * v.wheel_radius_m ** 2)
-                omega_axle = math.sqrt(stiffness / v.wheel_inertia_kg_m2)
+                omega_axle = spin_mode_rad_s(
+                    v, float(mf52.slip_stiffness(tir, self._static_load_N[wheel])),
+                    self.tires.relax_x_m[wheel])
             omega = max(omega, omega_axle)
         return omega
 
@@ -966,7 +973,7 @@ class VehiclePlant:
     def warnings(self) -> list[str]:
         """Static warnings about the set-up (known before the run)."""
         p = self.params
-        out = (driveline_warnings(p.driveline) if self.kind == "tvda" else []) + torque_table_warnings(
+        out = driveline_warnings(p.driveline) + torque_table_warnings(
             self.scenario.inputs, {"main_motor_torque_Nm": ("main_motor", p.main_motor),
                                    "tv_motor_torque_Nm": ("tv_motor", p.tv_motor)},
             "the motor model clamps the command to Table 2's envelope (logged as "

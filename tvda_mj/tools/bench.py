@@ -338,13 +338,11 @@ def run_benchmark(steps: int = 5000, repeats: int = 7, run_repeats: int = 3,
     process = _process_times(car, process_repeats, lambda: _step_times_us(
         car, PAIRED_BARE_STEPS, 2)[1] * 1e-6 * car.n_steps)
     bare_physics_s = v["bare_step_us"] * 1e-6 * car.n_steps
-    process.update(steps=car.n_steps, bare_physics_s=bare_physics_s,
-                   recording_ratio=process["recording_s"] / bare_physics_s,
-                   no_rrd_ratio=process["no_rrd_s"] / bare_physics_s,
-                   loop_ratio=process["loop_s"] / bare_physics_s,
-                   loop_no_rrd_ratio=process["loop_no_rrd_s"] / bare_physics_s,
-                   fastest_ratio={k: v / bare_physics_s for k, v in process["fastest_s"].items()},
-                   floor_ratio={k: v / bare_physics_s for k, v in process["floor_s"].items()})
+    process.update(steps=car.n_steps, bare_physics_s=bare_physics_s)
+    for key in ("recording", "no_rrd", "loop", "loop_no_rrd"):
+        process[f"{key}_ratio"] = process[f"{key}_s"] / bare_physics_s
+    for key in ("fastest", "floor"):
+        process[f"{key}_ratio"] = {k: v / bare_physics_s for k, v in process[f"{key}_s"].items()}
     result["process"] = process
     stem = Path(SCENARIOS["vehicle"]).stem
     result["targets"] = {

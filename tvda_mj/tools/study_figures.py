@@ -33,15 +33,21 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from tvda_mj.maneuvers.metrics import (LATERAL_DISPLACEMENT_LIMIT_M,
+                                       YAW_RATE_RATIO_1_0S_LIMIT_PCT,
+                                       YAW_RATE_RATIO_1_75S_LIMIT_PCT)
 from tvda_mj.tools.plotting import new_figure
 
 SWD = "fmvss126_sine_with_dwell"
 DLC = "iso3888_2_double_lane_change"
 
 METRICS: dict[str, tuple[tuple[str, str, float, float | None, str | None], ...]] = {
-    SWD: (("yaw_rate_ratio_1_0s_pct", "yaw-rate ratio 1.0 s (%)", 1.0, 35.0, "<="),
-          ("yaw_rate_ratio_1_75s_pct", "yaw-rate ratio 1.75 s (%)", 1.0, 20.0, "<="),
-          ("lateral_displacement_m", "lateral displacement (m)", 1.0, 1.83, ">="),
+    SWD: (("yaw_rate_ratio_1_0s_pct", "yaw-rate ratio 1.0 s (%)", 1.0,
+           YAW_RATE_RATIO_1_0S_LIMIT_PCT, "<="),
+          ("yaw_rate_ratio_1_75s_pct", "yaw-rate ratio 1.75 s (%)", 1.0,
+           YAW_RATE_RATIO_1_75S_LIMIT_PCT, "<="),
+          ("lateral_displacement_m", "lateral displacement (m)", 1.0,
+           LATERAL_DISPLACEMENT_LIMIT_M, ">="),
           ("tv_motor_energy_J", "TV motor energy (kJ)", 1e-3, None, None)),
     DLC: (("max_passing_speed_kmh", "highest speed passed (km/h)", 1.0, None, None),
           ("tv_motor_energy_J", "TV motor energy (kJ)", 1e-3, None, None)),
@@ -233,7 +239,8 @@ def study_points(swd: StudySweep, dlc: StudySweep) -> list[dict[str, Any]]:
         if j is None:
             continue
         r1, r175 = swd.value(i, "yaw_rate_ratio_1_0s_pct"), swd.value(i, "yaw_rate_ratio_1_75s_pct")
-        margin = None if r1 is None or r175 is None else min(35.0 - r1, 20.0 - r175)
+        margin = None if r1 is None or r175 is None else min(
+            YAW_RATE_RATIO_1_0S_LIMIT_PCT - r1, YAW_RATE_RATIO_1_75S_LIMIT_PCT - r175)
         passed_swd = swd.rows[i]["status"] == "ok" and swd.rows[i].get("passed") == "true"
         speed = dlc.value(j, "max_passing_speed_kmh")
         entry = dlc.entry_speed_kmh
