@@ -133,6 +133,16 @@ def test_report_draws_the_study_and_its_pareto_front(study, capsys):
     assert "smallest passing TV motor 60 N m" in printed
 
 
+@pytest.mark.parametrize("k", sorted(THRESHOLDS))
+def test_the_wheel_torque_difference_the_closed_loop_needs_is_about_300_nm_at_every_k(k):
+    """README: the TV motor needs (1 + k) T_tv of about 300 N m at every k (eq. 11's
+    dT = (1 + k) T_tv), so it scales as 1 / (1 + k): 300 N m lies above the largest
+    failing size's (1 + k) T_peak and at most the smallest passing size's (the sizes the
+    sweeps below measure, THRESHOLDS)."""
+    failing, passing = THRESHOLDS[k]
+    assert (1 + k) * failing < 300.0 <= (1 + k) * passing
+
+
 @pytest.mark.parametrize("k", (3, 5))
 def test_the_smallest_tv_motor_passing_the_sine_with_dwell_is_the_readmes(k, tmp_path):
     """The README's study table at k = 3 and 5 (k = 4: the fixture, test above): the TVDa

@@ -254,6 +254,14 @@ class DrivelineParams:
         """Whether i3 meets eq. (8) to 1e-9 relative."""
         return abs(self.i3 - i3_design_criterion(self.k, self.i2)) <= 1e-9 * self.i3
 
+    @property
+    def has_losses(self) -> bool:
+        """Whether the plants log the loss channels: any kind but the TVDa (clutches, a
+        lossy differential, or the other drives compared with it), or a TVDa with gear
+        losses or bearing drag."""
+        return (self.kind != "tvda" or self.mesh_efficiency < 1.0
+                or self.bearing_drag_Nm_s_per_rad > 0.0)
+
 
 I3_TABLE1 = 0.42
 """Table 1's printed i3, the criterion 5/12 rounded to two decimals."""

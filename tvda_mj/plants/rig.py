@@ -72,15 +72,10 @@ LOSS_CHANNELS = ("gear_loss_power_W", "clutch_loss_power_W", "gear_loss_energy_J
 """Added for every driveline with losses (a kind other than the lossless TVDa)."""
 
 
-def has_losses(d: DrivelineParams) -> bool:
-    """Whether the driveline can lose energy (gear losses, bearing drag or clutches)."""
-    return d.kind != "tvda" or d.mesh_efficiency < 1.0 or d.bearing_drag_Nm_s_per_rad > 0.0
-
-
 def channels_for(d: DrivelineParams) -> tuple[str, ...]:
     """The rig's channels for a driveline."""
     base = CHANNELS if d.kind == "tvda" else KIND_CHANNELS[d.kind]
-    return base + (LOSS_CHANNELS if has_losses(d) else ())
+    return base + (LOSS_CHANNELS if d.has_losses else ())
 
 
 class RigPlant:

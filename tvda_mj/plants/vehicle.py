@@ -52,7 +52,6 @@ from tvda_mj.plants.axle import SPEED_SENSORS, AxleProbe, driveline_warnings
 from tvda_mj.plants.drive_friction import (DRIVE_FRICTION_KINDS,  # noqa: F401 - public name
                                            bind_friction_rows, drive_friction_powers,
                                            record_couplings, set_drive_bounds)
-from tvda_mj.plants.rig import has_losses
 from tvda_mj.physics.driveline_losses import overdrive_friction_Nm  # noqa: F401 - public name
 from tvda_mj.physics.energy import TERMS, EnergyLedger
 from tvda_mj.model.build import AXLE_PREFIX, TWIN_PREFIX, build_vehicle, drive_unit_prefixes
@@ -181,7 +180,7 @@ LOSS_CHANNELS = ("gear_loss_power_W", "clutch_loss_power_W", "gear_loss_energy_J
                  "clutch_loss_energy_J", "locking_torque_Nm", "left_clutch_torque_cmd_Nm",
                  "right_clutch_torque_cmd_Nm", "left_clutch_torque_Nm", "right_clutch_torque_Nm")
 """Added after CHANNELS for a driveline with losses (a kind other than the lossless TVDa,
-tvda_mj.plants.rig.has_losses): the drive's gear loss (mesh friction + bearing drag) and
+DrivelineParams.has_losses): the drive's gear loss (mesh friction + bearing drag) and
 clutch slip power and their energies (the ledger's gear_loss_J, clutch_loss_J), the
 LSD's / Torsen's locking-torque bound, and the TV clutches' commands and carried torques
 (kind clutch_tvd; 0 otherwise).
@@ -357,7 +356,7 @@ class VehiclePlant:
                              tir=self.tir_files, static_load_N=(front, rear))
         self.engine_drive = p.powertrain.main_drive == "engine"
         self.kind = p.driveline.kind
-        self.channels = CHANNELS + (LOSS_CHANNELS if has_losses(p.driveline) else ())
+        self.channels = CHANNELS + (LOSS_CHANNELS if p.driveline.has_losses else ())
         # kind twin_motor: the left wheel's motor in the main slot, the right one's in the
         # second (the TV motor's) slot
         drive_motor = (twin_motor_params(p.main_motor, p.driveline)
@@ -506,7 +505,7 @@ class VehiclePlant:
         kind = self.kind
         st.driveline_kind = DRIVELINE_IDS[kind]
         st.has_second_motor = int(kind in ("tvda", "twin_motor"))
-        st.loss_channels = int(has_losses(dl))
+        st.loss_channels = int(dl.has_losses)
         second = {"tvda": AXLE_PREFIX + "tv_motor", "twin_motor": TWIN_PREFIX + "main_motor"}
         speed = {name: AXLE_PREFIX + name for name in SPEED_SENSORS}
         torque = [AXLE_PREFIX + "main_motor_torque", AXLE_PREFIX + "tv_motor_torque"]
